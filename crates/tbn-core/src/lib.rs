@@ -1,0 +1,35 @@
+//! # tbn-core
+//!
+//! Tangent frames for normal mapping, with no GPU or GUI dependency:
+//!
+//! - [`mesh`]: indexed triangle meshes as plain glam arrays, materials, scenes;
+//! - [`loaders`]: glTF 2.0 (`gltf` feature) and OBJ + MTL (`obj` feature), which resolve
+//!   buffers and image paths but decode no pixels;
+//! - [`tangents`]: every tangent method behind one [`TangentMethod`] enum — the
+//!   assignment's `Seed`, `Lengyel`, our `MikkTSpace`, the `MikkTSpaceReference` and `Basis`;
+//! - [`policy`]: which primitives need tangents at all, and where they come from;
+//! - [`diagnostics`]: UV seams, mirrored islands, degenerate triangles, non-manifold edges
+//!   and a lint of stored tangents;
+//! - [`analytic`]: surfaces with exactly known frames, for tests and benchmarks.
+//!
+//! Conventions: frames are `Vec4` in glTF's convention, bitangent = cross(N, T.xyz) · w;
+//! the bitangent points towards "image up", the direction of a green-up (OpenGL / glTF)
+//! normal map's +y. See [`UvConvention`].
+
+pub mod analytic;
+pub mod diagnostics;
+pub mod error;
+pub mod loaders;
+pub mod mesh;
+pub mod normals;
+pub mod policy;
+pub mod tangents;
+
+pub use error::{LoadError, MeshError, TangentError, TextureError};
+pub use mesh::{
+    Image, ImageSource, Instance, Material, Mesh, MeshPrimitive, NormalTexture, Primitive, Scene,
+    Skipped, SourceFormat, TextureRef, TextureTransform, UvConvention,
+};
+pub use tangents::{
+    FaceWeighting, Precision, TangentFrames, TangentMethod, TangentOptions, TangentReport, generate,
+};

@@ -1,0 +1,9 @@
+//! glTF loader (placeholder, being written).
+use crate::{LoadError, Scene};
+use std::path::Path;
+/// Loads a glTF file.
+pub fn load(path: &Path) -> Result<Scene, LoadError> {
+    Err(LoadError::UnsupportedFormat {
+        path: path.to_owned(),
+    })
+}

@@ -1,0 +1,376 @@
+//! Tangent methods: one file each, one [`TangentMethod`] enum, one result type.
+//!
+//! Every method returns [`TangentFrames`]: a `Vec4` frame per output vertex in glTF's
+//! convention (bitangent = cross(N, T.xyz) * w, w = ±1), the index list that refers to
+//! them, the vertices that had to be split because their corners disagree, and a
+//! [`TangentReport`] of the triangles that needed special handling.
+//!
+//! Guarantees shared by every method: no panic on any input that passes
+//! [`Primitive::validate`], no NaN or infinity in the output, `|T.xyz| = 1` up to
+//! rounding and `w ∈ {−1, +1}`. Where a method cannot derive a frame (no UV derivative,
+//! degenerate or non-finite input) it falls back to [`basis::frame_from_normal`] and
+//! counts the corner in [`TangentReport::fallback_corners`].
+
+pub mod basis;
+pub mod face_derivatives;
+pub mod lengyel;
+pub mod mikktspace;
+#[cfg(feature = "reference")]
+pub mod mikktspace_reference;
+pub mod seed;
+mod vector;
+
+use glam::{Vec2, Vec3, Vec4};
+
+use crate::error::TangentError;
+use crate::mesh::Primitive;
+
+/// How Lengyel's method weights each face's contribution at a vertex.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum FaceWeighting {
+    /// Every face counts the same (unit per-face directions).
+    Uniform,
+    /// By the face's 3D area.
+    Area,
+    /// By the face's corner angle at the vertex (as MikkTSpace does).
+    #[default]
+    Angle,
+}
+
+/// Floating-point precision of the accumulation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum Precision {
+    /// f32 throughout (default).
+    #[default]
+    F32,
+    /// f64 per-face solves and accumulation (Seed and Lengyel); the result is rounded to f32.
+    F64,
+}
+
+/// A tangent-frame generator.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum TangentMethod {
+    /// The assignment's method, kept faithful: see [`seed`].
+    Seed,
+    /// Lengyel's accumulation with handedness: see [`lengyel`].
+    Lengyel(FaceWeighting),
+    /// Our implementation of Mikkelsen's algorithm: see [`mikktspace`].
+    MikkTSpace,
+    /// `bevy_mikktspace`, byte-exact with the C reference: see `mikktspace_reference`.
+    MikkTSpaceReference,
+    /// A frame from the normal alone (no UVs needed): see [`basis`].
+    Basis,
+}
+
+impl TangentMethod {
+    /// The name used on the command line and in JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            TangentMethod::Seed => "seed",
+            TangentMethod::Lengyel(_) => "lengyel",
+            TangentMethod::MikkTSpace => "mikktspace",
+            TangentMethod::MikkTSpaceReference => "mikktspace-reference",
+            TangentMethod::Basis => "basis",
+        }
+    }
+
+    /// Whether the method reads a UV set.
+    pub fn needs_uvs(self) -> bool {
+        !matches!(self, TangentMethod::Basis)
+    }
+}
+
+impl std::fmt::Display for TangentMethod {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            TangentMethod::Lengyel(w) => write!(f, "lengyel ({w:?} weighting)"),
+            other => f.write_str(other.name()),
+        }
+    }
+}
+
+/// Options for [`generate`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct TangentOptions {
+    /// The method.
+    pub method: TangentMethod,
+    /// Which UV set to derive tangents from (the normal texture's `texCoord`).
+    pub uv_set: usize,
+    /// Accumulation precision (honoured by Seed and Lengyel).
+    pub precision: Precision,
+}
+
+impl Default for TangentOptions {
+    fn default() -> Self {
+        TangentOptions {
+            method: TangentMethod::MikkTSpace,
+            uv_set: 0,
+            precision: Precision::F32,
+        }
+    }
+}
+
+impl TangentOptions {
+    /// Options for `method` on UV set 0 in f32.
+    pub fn new(method: TangentMethod) -> Self {
+        TangentOptions {
+            method,
+            ..Default::default()
+        }
+    }
+}
+
+/// What a method had to work around.
+#[derive(Clone, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct TangentReport {
+    /// Triangles with coincident positions or zero 3D area (they borrow frames or fall back).
+    pub degenerate_triangles: Vec<u32>,
+    /// Triangles whose UVs span no area, so they have no UV derivative.
+    pub zero_uv_area_triangles: Vec<u32>,
+    /// Triangles with a NaN or infinity in any attribute; excluded from every sum.
+    pub non_finite_triangles: Vec<u32>,
+    /// Corners whose frame came from [`basis::frame_from_normal`].
+    pub fallback_corners: usize,
+    /// Vertices no triangle refers to (given the basis frame of their normal).
+    pub unreferenced_vertices: usize,
+    /// The power of two positions were multiplied by, exactly, before the method ran
+    /// (0 when no rescaling was needed). Directions do not depend on it.
+    pub position_scale_exponent: i32,
+}
+
+/// The result of every tangent method.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TangentFrames {
+    /// The method that produced the frames.
+    pub method: TangentMethod,
+    /// One frame per output vertex, glTF convention. The first `vertex_count` entries
+    /// belong to the original vertices (each gets its first corner's frame); the rest are
+    /// copies made where a vertex's corners disagree.
+    pub tangents: Vec<Vec4>,
+    /// For every output vertex, the original vertex it copies.
+    pub source_vertex: Vec<u32>,
+    /// The triangle list over the output vertices (same length as the input's).
+    pub indices: Vec<u32>,
+    /// Number of original vertices.
+    pub vertex_count: usize,
+    /// How many original vertices needed at least one copy.
+    pub split_vertices: usize,
+    /// What the method had to work around.
+    pub report: TangentReport,
+}
+
+impl TangentFrames {
+    /// One frame per original vertex: its first corner's frame.
+    pub fn per_original_vertex(&self) -> &[Vec4] {
+        &self.tangents[..self.vertex_count]
+    }
+
+    /// The frame of corner `c` (position `c` in the index list).
+    pub fn corner(&self, c: usize) -> Vec4 {
+        self.tangents[self.indices[c] as usize]
+    }
+
+    /// Number of vertex copies added.
+    pub fn copies(&self) -> usize {
+        self.tangents.len() - self.vertex_count
+    }
+}
+
+/// Validated, preconditioned input shared by the methods.
+pub(crate) struct Prepared<'a> {
+    pub positions: std::borrow::Cow<'a, [Vec3]>,
+    pub normals: &'a [Vec3],
+    /// UVs in the bottom-left ("v up") convention.
+    pub uvs: Vec<Vec2>,
+    pub indices: &'a [u32],
+    pub position_scale_exponent: i32,
+}
+
+/// Positions whose largest magnitude lies in `[2^-16, 2^16]` are used as they are;
+/// others are multiplied by an exact power of two so that it lands in `[0.5, 1)`.
+/// Products of edge vectors then neither underflow (scale 1e-30) nor overflow (1e30),
+/// and because power-of-two scaling is exact, the directions are unchanged wherever
+/// the unscaled computation did not lose range.
+fn rescale_positions(positions: &[Vec3]) -> (std::borrow::Cow<'_, [Vec3]>, i32) {
+    let max = positions
+        .iter()
+        .flat_map(|p| p.to_array())
+        .filter(|c| c.is_finite())
+        .fold(0.0f32, |m, c| m.max(c.abs()));
+    if max == 0.0 || (2f32.powi(-16)..=2f32.powi(16)).contains(&max) {
+        return (std::borrow::Cow::Borrowed(positions), 0);
+    }
+    let e = (max as f64).log2().floor() as i32 + 1;
+    let scale = 2f64.powi(-e);
+    let scaled = positions
+        .iter()
+        .map(|p| (p.as_dvec3() * scale).as_vec3())
+        .collect();
+    (std::borrow::Cow::Owned(scaled), -e)
+}
+
+impl<'a> Prepared<'a> {
+    fn new(
+        primitive: &'a Primitive,
+        options: &TangentOptions,
+        rescale: bool,
+    ) -> Result<Self, TangentError> {
+        primitive.validate()?;
+        let uvs = if options.method.needs_uvs() {
+            let set = primitive
+                .uvs(options.uv_set)
+                .ok_or(TangentError::MissingUvSet {
+                    set: options.uv_set,
+                    available: primitive.uv_sets.len(),
+                })?;
+            let conv = primitive.uv_convention;
+            set.iter().map(|&uv| conv.to_v_up(uv)).collect()
+        } else {
+            Vec::new()
+        };
+        let (positions, position_scale_exponent) = if rescale {
+            rescale_positions(&primitive.positions)
+        } else {
+            (
+                std::borrow::Cow::Borrowed(primitive.positions.as_slice()),
+                0,
+            )
+        };
+        Ok(Prepared {
+            positions,
+            normals: &primitive.normals,
+            uvs,
+            indices: &primitive.indices,
+            position_scale_exponent,
+        })
+    }
+
+    /// True when every attribute of triangle `t` is finite.
+    pub fn triangle_is_finite(&self, t: usize) -> bool {
+        self.indices[3 * t..3 * t + 3].iter().all(|&i| {
+            let i = i as usize;
+            self.positions[i].is_finite()
+                && self.normals[i].is_finite()
+                && self.uvs.get(i).is_none_or(|uv| uv.is_finite())
+        })
+    }
+}
+
+/// Computes tangent frames for a primitive.
+///
+/// Needs: a primitive that passes [`Primitive::validate`]; for every method but
+/// [`TangentMethod::Basis`], the UV set `options.uv_set`. Non-finite values and degenerate
+/// triangles are allowed and handled as documented at each method.
+pub fn generate(
+    primitive: &Primitive,
+    options: &TangentOptions,
+) -> Result<TangentFrames, TangentError> {
+    match options.method {
+        TangentMethod::Seed => {
+            let input = Prepared::new(primitive, options, true)?;
+            Ok(seed::generate(&input, options.precision))
+        }
+        TangentMethod::Lengyel(weighting) => {
+            let input = Prepared::new(primitive, options, true)?;
+            Ok(lengyel::generate(&input, weighting, options.precision))
+        }
+        TangentMethod::MikkTSpace => {
+            let input = Prepared::new(primitive, options, true)?;
+            Ok(mikktspace::generate(&input))
+        }
+        TangentMethod::MikkTSpaceReference => {
+            #[cfg(feature = "reference")]
+            {
+                // No rescaling: users of the reference want the C implementation's exact bits.
+                let input = Prepared::new(primitive, options, false)?;
+                Ok(mikktspace_reference::generate(&input))
+            }
+            #[cfg(not(feature = "reference"))]
+            Err(TangentError::FeatureDisabled {
+                method: "mikktspace-reference",
+                feature: "reference",
+            })
+        }
+        TangentMethod::Basis => {
+            let input = Prepared::new(primitive, options, false)?;
+            Ok(basis::generate(&input))
+        }
+    }
+}
+
+/// Builds [`TangentFrames`] from one frame per corner, splitting vertices whose corners
+/// disagree (bitwise) and replacing any non-finite or zero frame by the basis fallback.
+pub(crate) fn frames_from_corners(
+    method: TangentMethod,
+    input: &Prepared<'_>,
+    mut corners: Vec<Option<Vec4>>,
+    mut report: TangentReport,
+) -> TangentFrames {
+    let vertex_count = input.positions.len();
+    const UNSET: u32 = u32::MAX;
+    let mut tangents = vec![Vec4::ZERO; vertex_count];
+    let mut assigned = vec![false; vertex_count];
+    let mut source_vertex: Vec<u32> = (0..vertex_count as u32).collect();
+    // Chain of copies per output vertex, so each original vertex's variants are found fast.
+    let mut next_copy = vec![UNSET; vertex_count];
+    let mut indices = Vec::with_capacity(input.indices.len());
+    let mut split = vec![false; vertex_count];
+
+    for (c, frame) in corners.iter_mut().enumerate() {
+        let v = input.indices[c] as usize;
+        let valid = frame.filter(|f| f.is_finite() && f.truncate().length_squared() > 0.0);
+        let frame = match valid {
+            Some(f) => Vec4::from((f.truncate().normalize(), if f.w < 0.0 { -1.0 } else { 1.0 })),
+            None => {
+                report.fallback_corners += 1;
+                basis::frame_from_normal(input.normals[v])
+            }
+        };
+        if !assigned[v] {
+            assigned[v] = true;
+            tangents[v] = frame;
+            indices.push(v as u32);
+            continue;
+        }
+        let mut at = v;
+        let out = loop {
+            if tangents[at].to_array().map(f32::to_bits) == frame.to_array().map(f32::to_bits) {
+                break at;
+            }
+            if next_copy[at] == UNSET {
+                let new = tangents.len();
+                tangents.push(frame);
+                source_vertex.push(v as u32);
+                next_copy.push(UNSET);
+                next_copy[at] = new as u32;
+                split[v] = true;
+                break new;
+            }
+            at = next_copy[at] as usize;
+        };
+        indices.push(out as u32);
+    }
+    for v in 0..vertex_count {
+        if !assigned[v] {
+            report.unreferenced_vertices += 1;
+            tangents[v] = basis::frame_from_normal(input.normals[v]);
+        }
+    }
+    report.position_scale_exponent = input.position_scale_exponent;
+    TangentFrames {
+        method,
+        tangents,
+        source_vertex,
+        indices,
+        vertex_count,
+        split_vertices: split.iter().filter(|&&s| s).count(),
+        report,
+    }
+}

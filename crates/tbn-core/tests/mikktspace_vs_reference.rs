@@ -1,0 +1,55 @@
+//! Our MikkTSpace against bevy_mikktspace (byte-exact with the C reference) on generated,
+//! random and adversarial meshes.
+
+mod common;
+
+use common::*;
+use tbn_core::TangentMethod;
+use tbn_core::analytic;
+
+/// The agreement the issue asks for on clean meshes: every corner's w, and ≤ 0.001°.
+const MAX_DEG: f32 = 0.001;
+
+fn assert_agrees(p: &tbn_core::Primitive, what: &str) -> Agreement {
+    let ours = run(p, TangentMethod::MikkTSpace);
+    let reference = run(p, TangentMethod::MikkTSpaceReference);
+    let a = compare(&ours, &reference);
+    assert_eq!(a.w_mismatches, 0, "{what}: {a:?}");
+    assert!(a.max_angle_deg <= MAX_DEG, "{what}: {a:?}");
+    a
+}
+
+#[test]
+fn analytic_surfaces_agree() {
+    for (name, mesh) in [
+        ("sphere", analytic::sphere(32, 16, 1.0)),
+        ("torus", analytic::torus(48, 24, 1.0, 0.3, false)),
+        ("mirrored torus", analytic::torus(48, 24, 1.0, 0.3, true)),
+        ("cylinder", analytic::cylinder(24, 4, 0.5, 2.0)),
+    ] {
+        assert_agrees(&mesh.primitive, name);
+    }
+}
+
+#[test]
+fn random_clean_meshes_agree() {
+    let mut rng = Rng::new(1);
+    for i in 0..3000 {
+        let p = random_mesh(&mut rng, false);
+        assert_agrees(&p, &format!("random mesh {i}"));
+    }
+}
+
+#[test]
+fn adversarial_meshes_agree() {
+    let mut rng = Rng::new(2);
+    let mut worst = Agreement::default();
+    for i in 0..3000 {
+        let p = random_mesh(&mut rng, true);
+        let a = assert_agrees(&p, &format!("adversarial mesh {i}"));
+        if a.max_angle_deg > worst.max_angle_deg {
+            worst = a;
+        }
+    }
+    eprintln!("adversarial worst: {worst:?}");
+}
