@@ -61,12 +61,24 @@ pub struct Agreement {
 }
 
 pub fn compare(a: &TangentFrames, b: &TangentFrames) -> Agreement {
+    compare_where(a, b, |_| true)
+}
+
+/// [`compare`] over the corners whose original vertex passes `keep`.
+pub fn compare_where(
+    a: &TangentFrames,
+    b: &TangentFrames,
+    keep: impl Fn(usize) -> bool,
+) -> Agreement {
     assert_eq!(a.indices.len(), b.indices.len());
     let mut r = Agreement {
         corners: a.indices.len(),
         ..Default::default()
     };
     for c in 0..a.indices.len() {
+        if !keep(a.source_vertex[a.indices[c] as usize] as usize) {
+            continue;
+        }
         let (x, y) = (a.corner(c), b.corner(c));
         if x.w != y.w {
             r.w_mismatches += 1;
