@@ -18,7 +18,6 @@ pub(crate) trait Real:
     const ZERO: Self;
     const ONE: Self;
     fn from_f32(x: f32) -> Self;
-    fn abs(self) -> Self;
     fn is_finite(self) -> bool;
     fn acos_clamped(self) -> Self;
 }
@@ -46,10 +45,6 @@ macro_rules! impl_real {
             #[inline]
             fn from_f32(x: f32) -> Self {
                 x as $t
-            }
-            #[inline]
-            fn abs(self) -> Self {
-                <$t>::abs(self)
             }
             #[inline]
             fn is_finite(self) -> bool {
