@@ -110,7 +110,7 @@ impl Primitive {
                 expected: n,
             });
         }
-        if self.indices.len() % 3 != 0 {
+        if !self.indices.len().is_multiple_of(3) {
             return Err(MeshError::IndexCountNotTriangles {
                 count: self.indices.len(),
             });

@@ -57,7 +57,7 @@ proptest! {
     #[test]
     fn methods_are_rotation_equivariant(
         nu in 8u32..32, nv in 4u32..12, mirror in any::<bool>(),
-        axis in (-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0), angle in 0.0f32..6.28,
+        axis in (-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0), angle in 0.0f32..std::f32::consts::TAU,
     ) {
         // Not too coarse: with two segments the "tube" is a flat annulus whose normals lie
         // in its plane, and with three around, skewed triangles' ∂P/∂v come out exactly

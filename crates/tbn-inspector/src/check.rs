@@ -79,7 +79,14 @@ pub fn run(files: &[PathBuf], json: bool, out: &mut impl Write) -> anyhow::Resul
 }
 
 fn plural(n: usize, word: &str) -> String {
-    format!("{n} {word}{}", if n == 1 { "" } else { "s" })
+    if n == 1 {
+        return format!("1 {word}");
+    }
+    match word {
+        "vertex" => format!("{n} vertices"),
+        "mesh" => format!("{n} meshes"),
+        _ => format!("{n} {word}s"),
+    }
 }
 
 fn print_text(r: &FileReport, out: &mut impl Write) -> std::io::Result<()> {

@@ -368,11 +368,11 @@ pub(crate) fn generate(input: &Prepared<'_>) -> TangentFrames {
     // 6. degenerate triangles borrow from the first healthy corner at their welded vertex.
     if !degenerate.is_empty() {
         let mut first = vec![NONE; vcount];
-        for g in 0..good.len() {
+        for (g, &f) in good.iter().enumerate() {
             for k in 0..3 {
                 let v = gv(g, k) as usize;
                 if first[v] == NONE {
-                    first[v] = 3 * good[g] + k as u32;
+                    first[v] = 3 * f + k as u32;
                 }
             }
         }

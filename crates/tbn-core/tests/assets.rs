@@ -1,0 +1,187 @@
+//! Tangent generation on the real third-party assets of `$TBN_ASSETS` (default
+//! `../shared/assets` from the repository root); skipped with a notice when absent.
+
+mod common;
+
+use std::path::PathBuf;
+
+use tbn_core::diagnostics::AngleStats;
+use tbn_core::{TangentMethod, TangentOptions};
+
+fn assets() -> Option<PathBuf> {
+    let dir = std::env::var_os("TBN_ASSETS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            PathBuf::from(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/../../../shared/assets"
+            ))
+        });
+    if dir.is_dir() {
+        Some(dir)
+    } else {
+        eprintln!(
+            "skipping: shared assets not found at {} (set TBN_ASSETS)",
+            dir.display()
+        );
+        None
+    }
+}
+
+/// Every asset file the tests use, relative to the assets folder.
+pub const FILES: [&str; 11] = [
+    "NormalTangentTest/glTF/NormalTangentTest.gltf",
+    "NormalTangentTest/glTF-Binary/NormalTangentTest.glb",
+    "NormalTangentMirrorTest/glTF/NormalTangentMirrorTest.gltf",
+    "NormalTangentMirrorTest/glTF-Binary/NormalTangentMirrorTest.glb",
+    "AnisotropyStrengthTest/glTF/AnisotropyStrengthTest.gltf",
+    "Avocado/glTF/Avocado.gltf",
+    "WaterBottle/glTF/WaterBottle.gltf",
+    "ToyCar/glTF/ToyCar.gltf",
+    "BoxWithSpaces/glTF/Box With Spaces.gltf",
+    "AvocadoOBJ/avocado.obj",
+    "LearnWgpuCube/cube.obj",
+];
+
+/// Stored tangents against MikkTSpace generated from the same data, per corner.
+fn stored_vs_generated(file: &str, method: TangentMethod) -> Vec<AngleStats> {
+    let dir = assets().expect("checked by caller");
+    let scene = tbn_core::loaders::load(&dir.join(file)).expect("loads");
+    let mut out = Vec::new();
+    for (m, p) in scene.primitives() {
+        let prim = &p.primitive;
+        let Some(stored) = &prim.tangents else {
+            continue;
+        };
+        let f = tbn_core::generate(prim, &TangentOptions::new(method)).expect("generates");
+        let s = AngleStats::per_corner(
+            prim.indices.len(),
+            |c| stored[prim.indices[c] as usize],
+            |c| f.corner(c),
+        );
+        eprintln!(
+            "{file} mesh {m} primitive {}: {method}: w agrees on {}/{} corners, angle median {:.5}° p99 {:.5}° max {:.5}°",
+            p.index,
+            s.corners - s.w_mismatches,
+            s.corners,
+            s.median_deg,
+            s.p99_deg,
+            s.max_deg
+        );
+        out.push(s);
+    }
+    out
+}
+
+#[test]
+fn every_asset_loads_and_every_method_runs() {
+    let Some(dir) = assets() else { return };
+    let methods = [
+        TangentMethod::Seed,
+        TangentMethod::Lengyel(tbn_core::FaceWeighting::Angle),
+        TangentMethod::MikkTSpace,
+        TangentMethod::MikkTSpaceReference,
+        TangentMethod::Basis,
+    ];
+    for file in FILES {
+        let scene =
+            tbn_core::loaders::load(&dir.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+        assert!(!scene.meshes.is_empty(), "{file}");
+        for (m, p) in scene.primitives() {
+            for method in methods {
+                let f = tbn_core::generate(&p.primitive, &TangentOptions::new(method))
+                    .unwrap_or_else(|e| panic!("{file} mesh {m}: {method}: {e}"));
+                assert!(f.tangents.iter().all(|t| t.is_finite() && t.w.abs() == 1.0));
+            }
+        }
+    }
+}
+
+#[test]
+fn stored_tangents_match_generated() {
+    // Blender-written glTF tangents are MikkTSpace on (u, 1 − v): with our UV convention the
+    // generated frames must equal them on every corner's w and within 0.01°.
+    if assets().is_none() {
+        return;
+    }
+    for file in [
+        "NormalTangentMirrorTest/glTF/NormalTangentMirrorTest.gltf",
+        "NormalTangentMirrorTest/glTF-Binary/NormalTangentMirrorTest.glb",
+        "AnisotropyStrengthTest/glTF/AnisotropyStrengthTest.gltf",
+    ] {
+        for method in [
+            TangentMethod::MikkTSpace,
+            TangentMethod::MikkTSpaceReference,
+        ] {
+            let stats = stored_vs_generated(file, method);
+            assert!(!stats.is_empty(), "{file} has stored tangents");
+            for s in stats {
+                assert_eq!(s.w_mismatches, 0, "{file} {method}: {s:?}");
+                assert!(s.max_deg <= 0.01, "{file} {method}: {s:?}");
+            }
+        }
+    }
+}
+
+#[test]
+fn raw_gltf_uvs_would_negate_w_everywhere() {
+    // The convention pinned from the other side: reading glTF UVs as if v pointed up gives
+    // the same T.xyz but the opposite w on every corner.
+    let Some(dir) = assets() else { return };
+    let scene = tbn_core::loaders::load(
+        &dir.join("NormalTangentMirrorTest/glTF/NormalTangentMirrorTest.gltf"),
+    )
+    .expect("loads");
+    let mut prim = scene.meshes[0].primitives[0].primitive.clone();
+    assert_eq!(prim.uv_convention, tbn_core::UvConvention::TopLeft);
+    prim.uv_convention = tbn_core::UvConvention::BottomLeft;
+    let stored = prim.tangents.clone().expect("stored tangents");
+    let f = tbn_core::generate(&prim, &TangentOptions::default()).expect("generates");
+    let s = AngleStats::per_corner(
+        prim.indices.len(),
+        |c| stored[prim.indices[c] as usize],
+        |c| f.corner(c),
+    );
+    assert_eq!(s.w_mismatches, s.corners, "{s:?}");
+}
+
+#[test]
+fn approximate_writers_are_measured() {
+    // glTF Tools for Unity: close to MikkTSpace but not exact. Avocado: one triangle wound
+    // against its normals, so 3 corners of 2046 get the other w (99.85 %). WaterBottle: the
+    // 120 corners that disagree on w are in the 80 triangles whose stored w is mixed, which
+    // a per-corner MikkTSpace result never is; about 2 % of its corners are far off.
+    if assets().is_none() {
+        return;
+    }
+    let avocado = stored_vs_generated("Avocado/glTF/Avocado.gltf", TangentMethod::MikkTSpace);
+    assert_eq!(avocado[0].corners, 2046);
+    assert_eq!(avocado[0].w_mismatches, 3);
+    let bottle = stored_vs_generated(
+        "WaterBottle/glTF/WaterBottle.gltf",
+        TangentMethod::MikkTSpace,
+    );
+    assert_eq!(bottle[0].corners, 13530);
+    assert_eq!(bottle[0].w_mismatches, 120);
+    assert!(bottle[0].p99_deg > 10.0);
+}
+
+#[test]
+fn own_mikktspace_agrees_with_reference_on_assets() {
+    let Some(dir) = assets() else { return };
+    for file in FILES {
+        let scene = tbn_core::loaders::load(&dir.join(file)).expect("loads");
+        for (m, p) in scene.primitives() {
+            let prim = &p.primitive;
+            if prim.uv_sets.is_empty() {
+                continue;
+            }
+            let ours = common::run(prim, TangentMethod::MikkTSpace);
+            let reference = common::run(prim, TangentMethod::MikkTSpaceReference);
+            let a = common::compare(&ours, &reference);
+            eprintln!("{file} mesh {m}: ours vs reference: {a:?}");
+            assert_eq!(a.w_mismatches, 0, "{file} mesh {m}: {a:?}");
+            assert!(a.max_angle_deg <= 0.001, "{file} mesh {m}: {a:?}");
+        }
+    }
+}

@@ -1,0 +1,187 @@
+//! End-to-end tests of the `tbn` binary: help, exit codes, JSON shapes, and insta snapshots
+//! of `tbn check --json` for every shared asset.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn tbn(args: &[&str], cwd: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_tbn"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("tbn runs")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn assets() -> Option<PathBuf> {
+    let dir = std::env::var_os("TBN_ASSETS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            PathBuf::from(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/../../../shared/assets"
+            ))
+        });
+    if dir.is_dir() {
+        Some(dir)
+    } else {
+        eprintln!(
+            "skipping: shared assets not found at {} (set TBN_ASSETS)",
+            dir.display()
+        );
+        None
+    }
+}
+
+/// A scratch folder for hand-made input files.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("tbn-cli-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir
+}
+
+const QUAD_OBJ: &str = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvn 0 0 1\n\
+                        f 1/1/1 2/2/1 3/3/1\nf 1/1/1 3/3/1 4/4/1\n";
+
+#[test]
+fn help_on_every_subcommand() {
+    let here = Path::new(".");
+    for args in [
+        &["--help"][..],
+        &["check", "--help"],
+        &["tangents", "--help"],
+    ] {
+        let o = tbn(args, here);
+        assert!(o.status.success(), "{args:?}");
+        assert!(stdout(&o).contains("Usage"), "{args:?}");
+    }
+    let o = tbn(&["tangents", "--help"], here);
+    assert!(stdout(&o).contains("mikktspace-reference"));
+}
+
+#[test]
+fn exit_codes() {
+    let dir = scratch("exit");
+    std::fs::write(dir.join("quad.obj"), QUAD_OBJ).unwrap();
+    // A degenerate triangle (vertices 1, 1, 2) is a finding.
+    std::fs::write(
+        dir.join("degenerate.obj"),
+        format!("{QUAD_OBJ}f 1/1/1 1/1/1 2/2/1\n"),
+    )
+    .unwrap();
+    assert_eq!(tbn(&["check", "quad.obj"], &dir).status.code(), Some(0));
+    let o = tbn(&["check", "degenerate.obj"], &dir);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stdout(&o).contains("warning[degenerate-triangles]"),
+        "{}",
+        stdout(&o)
+    );
+    let o = tbn(&["check", "missing.gltf", "quad.obj"], &dir);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stdout(&o).contains("missing.gltf: error"), "{}", stdout(&o));
+    let o = tbn(&["tangents", "nope.obj"], &dir);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("nope.obj"));
+    let o = tbn(&["check", "quad.txt"], &dir);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn tangents_json_shape() {
+    let dir = scratch("json");
+    std::fs::write(dir.join("quad.obj"), QUAD_OBJ).unwrap();
+    for (method, w) in [
+        ("mikktspace", 1.0),
+        ("seed", -1.0),
+        ("lengyel", 1.0),
+        ("mikktspace-reference", 1.0),
+    ] {
+        let o = tbn(
+            &["tangents", "quad.obj", "--method", method, "--json"],
+            &dir,
+        );
+        assert_eq!(o.status.code(), Some(0), "{method}");
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
+        let p = &v["primitives"][0];
+        assert_eq!(p["mesh"], 0);
+        assert_eq!(p["primitive"], 0);
+        assert_eq!(p["vertex_count"], 4);
+        assert_eq!(p["split_vertices"], 0);
+        let t = p["tangents"].as_array().unwrap();
+        assert_eq!(t.len(), 4);
+        for t in t {
+            assert_eq!(t, &serde_json::json!([1.0, 0.0, 0.0, w]), "{method}");
+        }
+    }
+}
+
+#[test]
+fn check_json_snapshots_of_every_asset() {
+    let Some(dir) = assets() else { return };
+    for file in [
+        "NormalTangentTest/glTF/NormalTangentTest.gltf",
+        "NormalTangentTest/glTF-Binary/NormalTangentTest.glb",
+        "NormalTangentMirrorTest/glTF/NormalTangentMirrorTest.gltf",
+        "NormalTangentMirrorTest/glTF-Binary/NormalTangentMirrorTest.glb",
+        "AnisotropyStrengthTest/glTF/AnisotropyStrengthTest.gltf",
+        "Avocado/glTF/Avocado.gltf",
+        "WaterBottle/glTF/WaterBottle.gltf",
+        "ToyCar/glTF/ToyCar.gltf",
+        "BoxWithSpaces/glTF/Box With Spaces.gltf",
+        "AvocadoOBJ/avocado.obj",
+        "LearnWgpuCube/cube.obj",
+    ] {
+        let o = tbn(&["check", "--json", file], &dir);
+        assert!(matches!(o.status.code(), Some(0 | 1)), "{file}: {o:?}");
+        let name = file.rsplit('/').next().unwrap_or(file).replace(' ', "_");
+        insta::assert_snapshot!(format!("check_{name}"), stdout(&o));
+    }
+}
+
+#[test]
+fn tangents_on_every_asset() {
+    let Some(dir) = assets() else { return };
+    let o = tbn(
+        &[
+            "tangents",
+            "--json",
+            "BoxWithSpaces/glTF/Box With Spaces.gltf",
+        ],
+        &dir,
+    );
+    assert_eq!(o.status.code(), Some(0));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    assert_eq!(v["primitives"][0]["vertex_count"], 24);
+    assert_eq!(
+        v["primitives"][0]["tangents"].as_array().map(Vec::len),
+        Some(24)
+    );
+    for file in [
+        "NormalTangentMirrorTest/glTF-Binary/NormalTangentMirrorTest.glb",
+        "ToyCar/glTF/ToyCar.gltf",
+        "AvocadoOBJ/avocado.obj",
+        "LearnWgpuCube/cube.obj",
+    ] {
+        for method in [
+            "seed",
+            "lengyel",
+            "mikktspace",
+            "mikktspace-reference",
+            "basis",
+        ] {
+            let o = tbn(&["tangents", "--json", "--method", method, file], &dir);
+            assert!(matches!(o.status.code(), Some(0 | 1)), "{file} {method}");
+            let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
+            for p in v["primitives"].as_array().unwrap() {
+                assert_eq!(
+                    p["tangents"].as_array().map(Vec::len),
+                    p["vertex_count"].as_u64().map(|n| n as usize)
+                );
+            }
+        }
+    }
+}
