@@ -53,3 +53,22 @@ fn adversarial_meshes_agree() {
     }
     eprintln!("adversarial worst: {worst:?}");
 }
+
+#[test]
+fn output_is_bitwise_identical_for_any_thread_count() {
+    // Large enough that every parallel step splits into many tasks.
+    let mesh = analytic::torus(400, 200, 1.0, 0.3, true).primitive;
+    let with_threads = |n: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .expect("thread pool")
+            .install(|| run(&mesh, TangentMethod::MikkTSpace))
+    };
+    let one = with_threads(1);
+    for n in [2, 3, 8] {
+        let many = with_threads(n);
+        assert_eq!(one.tangents, many.tangents, "{n} threads");
+        assert_eq!(one.indices, many.indices, "{n} threads");
+    }
+}
