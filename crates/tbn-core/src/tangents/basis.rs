@@ -27,15 +27,15 @@ pub fn frame_from_normal(normal: Vec3) -> Vec4 {
 /// Runs the method: every vertex gets the frame of its own normal; no UVs are read and
 /// no vertex is split.
 pub(crate) fn generate(input: &Prepared<'_>) -> TangentFrames {
-    let corners = input
-        .indices
+    let frames = input
+        .normals
         .iter()
-        .map(|&v| Some(frame_from_normal(input.normals[v as usize])))
+        .map(|&n| Some(frame_from_normal(n)))
         .collect();
-    super::frames_from_corners(
+    super::frames_per_vertex(
         TangentMethod::Basis,
         input,
-        corners,
+        frames,
         TangentReport::default(),
     )
 }

@@ -105,18 +105,13 @@ fn run<V: Vector>(input: &Prepared<'_>, weighting: FaceWeighting) -> TangentFram
         (t.length_squared() > 0.0).then(|| Vec4::from((t, w)))
     };
     let frames: Vec<Option<Vec4>> = (0..2 * n).map(frame).collect();
-    let corners = input
-        .indices
-        .iter()
-        .enumerate()
-        .map(|(c, &v)| {
-            let v = v as usize;
-            match face_side[c / 3] {
-                Some(side) => frames[2 * v + side],
-                // A face without a UV derivative borrows whichever frame its vertex has.
-                None => frames[2 * v].or(frames[2 * v + 1]),
-            }
-        })
-        .collect();
-    super::frames_from_corners(TangentMethod::Lengyel(weighting), input, corners, report)
+    let frame_of = |c: usize| {
+        let v = input.indices[c] as usize;
+        match face_side[c / 3] {
+            Some(side) => frames[2 * v + side],
+            // A face without a UV derivative borrows whichever frame its vertex has.
+            None => frames[2 * v].or(frames[2 * v + 1]),
+        }
+    };
+    super::frames_from(TangentMethod::Lengyel(weighting), input, frame_of, report)
 }

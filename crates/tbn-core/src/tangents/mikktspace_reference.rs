@@ -81,10 +81,11 @@ pub(crate) fn generate(input: &Prepared<'_>) -> TangentFrames {
             geometry.corners[3 * f as usize + k] = None;
         }
     }
-    super::frames_from_corners(
+    let corners = geometry.corners;
+    super::frames_from(
         TangentMethod::MikkTSpaceReference,
         input,
-        geometry.corners,
+        |c| corners[c],
         report,
     )
 }

@@ -191,6 +191,8 @@ pub(crate) struct Prepared<'a> {
     pub uvs: Vec<Vec2>,
     pub indices: &'a [u32],
     pub position_scale_exponent: i32,
+    /// Every position, normal and UV is finite (the common case: no per-triangle test).
+    pub all_finite: bool,
 }
 
 /// Positions whose largest magnitude lies in `[2^-16, 2^16]` are used as they are;
@@ -243,23 +245,28 @@ impl<'a> Prepared<'a> {
                 0,
             )
         };
+        let all_finite = positions.iter().all(|p| p.is_finite())
+            && primitive.normals.iter().all(|n| n.is_finite())
+            && uvs.iter().all(|uv: &Vec2| uv.is_finite());
         Ok(Prepared {
             positions,
             normals: &primitive.normals,
             uvs,
             indices: &primitive.indices,
             position_scale_exponent,
+            all_finite,
         })
     }
 
     /// True when every attribute of triangle `t` is finite.
     pub fn triangle_is_finite(&self, t: usize) -> bool {
-        self.indices[3 * t..3 * t + 3].iter().all(|&i| {
-            let i = i as usize;
-            self.positions[i].is_finite()
-                && self.normals[i].is_finite()
-                && self.uvs.get(i).is_none_or(|uv| uv.is_finite())
-        })
+        self.all_finite
+            || self.indices[3 * t..3 * t + 3].iter().all(|&i| {
+                let i = i as usize;
+                self.positions[i].is_finite()
+                    && self.normals[i].is_finite()
+                    && self.uvs.get(i).is_none_or(|uv| uv.is_finite())
+            })
     }
 }
 
@@ -305,12 +312,55 @@ pub fn generate(
     }
 }
 
-/// Builds [`TangentFrames`] from one frame per corner, splitting vertices whose corners
-/// disagree (bitwise) and replacing any non-finite or zero frame by the basis fallback.
-pub(crate) fn frames_from_corners(
+/// Builds [`TangentFrames`] from one frame per vertex, for methods that never split:
+/// the index list is the input's, and missing or non-finite frames fall back.
+pub(crate) fn frames_per_vertex(
     method: TangentMethod,
     input: &Prepared<'_>,
-    mut corners: Vec<Option<Vec4>>,
+    frames: Vec<Option<Vec4>>,
+    mut report: TangentReport,
+) -> TangentFrames {
+    let vertex_count = input.positions.len();
+    let mut used = vec![0u32; vertex_count];
+    for &v in input.indices {
+        used[v as usize] += 1;
+    }
+    let tangents = frames
+        .into_iter()
+        .enumerate()
+        .map(|(v, f)| {
+            if used[v] == 0 {
+                report.unreferenced_vertices += 1;
+                return basis::frame_from_normal(input.normals[v]);
+            }
+            match f.filter(|f| f.is_finite() && f.truncate().length_squared() > 0.0) {
+                Some(f) => f,
+                None => {
+                    report.fallback_corners += used[v] as usize;
+                    basis::frame_from_normal(input.normals[v])
+                }
+            }
+        })
+        .collect::<Vec<_>>();
+    report.position_scale_exponent = input.position_scale_exponent;
+    TangentFrames {
+        method,
+        tangents,
+        source_vertex: (0..vertex_count as u32).collect(),
+        indices: input.indices.to_vec(),
+        vertex_count,
+        split_vertices: 0,
+        report,
+    }
+}
+
+/// Builds [`TangentFrames`] from one frame per corner (`frame_of(c)` for corner `c`, `None`
+/// where the method has none), splitting vertices whose corners disagree (bitwise) and
+/// replacing any missing, non-finite or zero frame by the basis fallback.
+pub(crate) fn frames_from(
+    method: TangentMethod,
+    input: &Prepared<'_>,
+    frame_of: impl Fn(usize) -> Option<Vec4>,
     mut report: TangentReport,
 ) -> TangentFrames {
     let vertex_count = input.positions.len();
@@ -321,14 +371,24 @@ pub(crate) fn frames_from_corners(
     // Chain of copies per output vertex, so each original vertex's variants are found fast.
     let mut next_copy = vec![UNSET; vertex_count];
     let mut indices = Vec::with_capacity(input.indices.len());
-    let mut split = vec![false; vertex_count];
+    let mut split_vertices = 0;
+    let same = |a: Vec4, b: Vec4| a.to_array().map(f32::to_bits) == b.to_array().map(f32::to_bits);
 
-    for (c, frame) in corners.iter_mut().enumerate() {
-        let v = input.indices[c] as usize;
-        let valid = frame.filter(|f| f.is_finite() && f.truncate().length_squared() > 0.0);
-        let frame = match valid {
-            Some(f) => Vec4::from((f.truncate().normalize(), if f.w < 0.0 { -1.0 } else { 1.0 })),
-            None => {
+    for (c, &v) in input.indices.iter().enumerate() {
+        let v = v as usize;
+        let frame = match frame_of(c) {
+            Some(f) if f.is_finite() && f.truncate().length_squared() > 0.0 => {
+                let t = f.truncate();
+                let l2 = t.length_squared();
+                // Methods return unit vectors; renormalise only what rounding pushed off.
+                let t = if (l2 - 1.0).abs() > 1e-6 {
+                    t / l2.sqrt()
+                } else {
+                    t
+                };
+                Vec4::from((t, if f.w < 0.0 { -1.0 } else { 1.0 }))
+            }
+            _ => {
                 report.fallback_corners += 1;
                 basis::frame_from_normal(input.normals[v])
             }
@@ -339,21 +399,27 @@ pub(crate) fn frames_from_corners(
             indices.push(v as u32);
             continue;
         }
+        if same(tangents[v], frame) {
+            indices.push(v as u32);
+            continue;
+        }
         let mut at = v;
         let out = loop {
-            if tangents[at].to_array().map(f32::to_bits) == frame.to_array().map(f32::to_bits) {
-                break at;
-            }
             if next_copy[at] == UNSET {
+                if at == v {
+                    split_vertices += 1;
+                }
                 let new = tangents.len();
                 tangents.push(frame);
                 source_vertex.push(v as u32);
                 next_copy.push(UNSET);
                 next_copy[at] = new as u32;
-                split[v] = true;
                 break new;
             }
             at = next_copy[at] as usize;
+            if same(tangents[at], frame) {
+                break at;
+            }
         };
         indices.push(out as u32);
     }
@@ -370,7 +436,7 @@ pub(crate) fn frames_from_corners(
         source_vertex,
         indices,
         vertex_count,
-        split_vertices: split.iter().filter(|&&s| s).count(),
+        split_vertices,
         report,
     }
 }

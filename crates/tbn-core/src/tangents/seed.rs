@@ -74,6 +74,5 @@ fn run<V: Vector>(input: &Prepared<'_>) -> TangentFrames {
             (t.length_squared() > 0.0).then(|| Vec4::from((t, w)))
         })
         .collect();
-    let corners = input.indices.iter().map(|&v| frames[v as usize]).collect();
-    super::frames_from_corners(TangentMethod::Seed, input, corners, report)
+    super::frames_per_vertex(TangentMethod::Seed, input, frames, report)
 }
