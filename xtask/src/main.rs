@@ -1,4 +1,4 @@
-//! Project automation: `cargo xtask test | build`.
+//! Project automation: `cargo xtask test | build | bench`.
 //!
 //! `test` is what CI runs (`.ci/run`): formatting check, clippy with `-D warnings` over
 //! every target, then the whole test suite. It prints where the shared third-party assets
@@ -15,12 +15,29 @@ fn main() -> Result<()> {
     match args.first().map(String::as_str) {
         Some("test") => test(&root, &args[1..]),
         Some("build") => cargo(&root, &["build", "--workspace", "--release"]),
+        Some("bench") => {
+            let mut a = vec![
+                "run",
+                "--release",
+                "--locked",
+                "-p",
+                "tbn-bench",
+                "--",
+                "run",
+            ];
+            a.extend(args[1..].iter().map(String::as_str));
+            cargo(&root, &a)
+        }
         _ => {
             eprintln!(
                 "usage: cargo xtask <command>\n\n\
                  commands:\n  \
-                 test [ARGS]   fmt check, clippy -D warnings, and cargo test --workspace [ARGS]\n  \
-                 build         release build of the workspace"
+                 test [ARGS]   fmt check, clippy -D warnings, cargo test --workspace [ARGS],\n                \
+                 and a check that the README's benchmark table matches its JSON\n  \
+                 build         release build of the workspace\n  \
+                 bench [--quick] [--json PATH] [--readme]\n                \
+                 speed and accuracy of every tangent method (release build);\n                \
+                 --readme rewrites the README table, the plot and the committed JSON"
             );
             bail!("unknown or missing command")
         }
@@ -75,5 +92,18 @@ fn test(root: &Path, extra: &[String]) -> Result<()> {
     )?;
     let mut args = vec!["test", "--workspace", "--locked", "--no-fail-fast"];
     args.extend(extra.iter().map(String::as_str));
-    cargo(root, &args)
+    cargo(root, &args)?;
+    cargo(
+        root,
+        &[
+            "run",
+            "--locked",
+            "-q",
+            "-p",
+            "tbn-bench",
+            "--",
+            "readme",
+            "--check",
+        ],
+    )
 }

@@ -1,0 +1,375 @@
+//! `tbn-bench`: speed and accuracy of every tangent method, side by side, in one run.
+//!
+//! ```text
+//! tbn-bench run [--quick] [--json PATH] [--readme]   measure (release build!)
+//! tbn-bench readme [--check]                         README table and plot from the JSON
+//! ```
+//!
+//! Run through `cargo xtask bench`, which builds in release mode.
+
+mod alloc;
+mod meshes;
+mod metrics;
+mod report;
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use serde::{Deserialize, Serialize};
+use tbn_core::{FaceWeighting, Precision, TangentFrames, TangentMethod, TangentOptions};
+
+use meshes::BenchMesh;
+use metrics::{VsAnalytic, VsReference};
+
+#[global_allocator]
+static ALLOC: alloc::Counting = alloc::Counting;
+
+/// The whole run.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+pub struct Results {
+    /// Where it ran.
+    pub machine: Machine,
+    /// `--quick` or the full set.
+    pub quick: bool,
+    /// One row per (mesh, method, precision, threads).
+    pub results: Vec<Row>,
+}
+
+/// The machine, so numbers are compared only with numbers from the same one.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+pub struct Machine {
+    /// CPU model.
+    pub cpu: String,
+    /// Logical cores.
+    pub cores: usize,
+    /// OS.
+    pub os: String,
+    /// Date of the run (UTC, from the system clock).
+    pub date: String,
+}
+
+/// One measurement.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+pub struct Row {
+    /// Mesh name.
+    pub mesh: String,
+    /// Triangles.
+    pub triangles: usize,
+    /// Method, as on the CLI.
+    pub method: String,
+    /// Lengyel's face weighting.
+    pub weighting: Option<String>,
+    /// `f32` or `f64`.
+    pub precision: String,
+    /// Rayon threads.
+    pub threads: usize,
+    /// Runs timed after one warm-up.
+    pub runs: usize,
+    /// Median wall time, ms.
+    pub median_ms: f64,
+    /// Million triangles per second at the median.
+    pub mtri_per_s: f64,
+    /// Peak bytes allocated during one call above what was live before it (the result
+    /// included).
+    pub peak_extra_bytes: usize,
+    /// Size of the output tangent buffer (one `Vec4` per original vertex), for the memory
+    /// target.
+    pub output_tangent_bytes: usize,
+    /// Against the reference (null for the reference itself).
+    pub vs_reference: Option<VsReference>,
+    /// Against the analytic frame (null where the mesh is not analytic).
+    pub vs_analytic: Option<VsAnalytic>,
+    /// Shading error p99, degrees: against the analytic frame where there is one, else
+    /// against the reference.
+    pub shading_deg_p99: Option<f32>,
+    /// For rows with threads > 1: whether the output equals the one-thread output bit for bit.
+    pub bitwise_equal_to_one_thread: Option<bool>,
+}
+
+#[derive(Clone, Copy)]
+struct Variant {
+    method: TangentMethod,
+    precision: Precision,
+    threads: usize,
+}
+
+fn variants() -> Vec<Variant> {
+    let mut v = Vec::new();
+    let one = |method, precision, threads| Variant {
+        method,
+        precision,
+        threads,
+    };
+    for p in [Precision::F32, Precision::F64] {
+        v.push(one(TangentMethod::Seed, p, 1));
+        for w in [
+            FaceWeighting::Uniform,
+            FaceWeighting::Area,
+            FaceWeighting::Angle,
+        ] {
+            v.push(one(TangentMethod::Lengyel(w), p, 1));
+        }
+    }
+    v.push(one(TangentMethod::MikkTSpace, Precision::F32, 1));
+    v.push(one(TangentMethod::MikkTSpace, Precision::F32, 2));
+    v.push(one(TangentMethod::MikkTSpaceReference, Precision::F32, 1));
+    v.push(one(TangentMethod::Basis, Precision::F32, 1));
+    v
+}
+
+fn pool(threads: usize) -> Result<rayon::ThreadPool> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .context("thread pool")
+}
+
+fn generate(mesh: &BenchMesh, v: Variant) -> Result<TangentFrames> {
+    let options = TangentOptions {
+        method: v.method,
+        uv_set: 0,
+        precision: v.precision,
+    };
+    tbn_core::generate(&mesh.primitive, &options).map_err(Into::into)
+}
+
+fn measure(mesh: &BenchMesh, v: Variant, runs: usize) -> Result<(f64, usize, TangentFrames)> {
+    let pool = pool(v.threads)?;
+    pool.install(|| -> Result<_> {
+        // Warm-up, and the memory measurement.
+        let (f, peak) = alloc::peak_extra(|| generate(mesh, v));
+        let mut frames = f?;
+        let mut times = Vec::with_capacity(runs);
+        for _ in 0..runs {
+            drop(frames);
+            let t = Instant::now();
+            frames = generate(mesh, v)?;
+            times.push(t.elapsed().as_secs_f64() * 1e3);
+        }
+        times.sort_by(f64::total_cmp);
+        Ok((times[times.len() / 2], peak, frames))
+    })
+}
+
+fn machine() -> Machine {
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|m| m.trim().to_owned())
+        })
+        .unwrap_or_else(|| "unknown".into());
+    let date = std::process::Command::new("date")
+        .args(["-u", "+%Y-%m-%d"])
+        .output()
+        .ok()
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_owned())
+        .unwrap_or_default();
+    Machine {
+        cpu,
+        cores: std::thread::available_parallelism().map_or(1, |n| n.get()),
+        os: std::env::consts::OS.into(),
+        date,
+    }
+}
+
+fn run(quick: bool) -> Result<Results> {
+    let sizes: &[usize] = if quick {
+        &[10_000, 64_000, 256_000]
+    } else {
+        &[10_000, 100_000, 1_000_000, 4_000_000]
+    };
+    let main_size = if quick { 256_000 } else { 1_000_000 };
+    let mut meshes: Vec<BenchMesh> = Vec::new();
+    for &n in sizes {
+        meshes.push(meshes::torus(n, false));
+    }
+    for &n in sizes {
+        meshes.push(meshes::sphere(n));
+    }
+    meshes.push(meshes::torus(main_size, true));
+    meshes.push(meshes::degenerate(if quick { 64_000 } else { 100_000 }));
+    match meshes::toycar() {
+        Some(m) => meshes.push(m),
+        None => eprintln!("bench: ToyCar not found (set TBN_ASSETS); skipped"),
+    }
+    let mut rows = Vec::new();
+    for mesh in &meshes {
+        let tris = mesh.primitive.triangle_count();
+        // At least five timed runs; nine where they are cheap.
+        let runs = if tris >= 200_000 { 5 } else { 9 };
+        let reference = generate(
+            mesh,
+            Variant {
+                method: TangentMethod::MikkTSpaceReference,
+                precision: Precision::F32,
+                threads: 1,
+            },
+        )?;
+        let mut one_thread_mikk: Option<TangentFrames> = None;
+        for v in variants() {
+            // Sizes between the main one and the largest only time our MikkTSpace, the
+            // reference and the seed (the scaling rows), to keep the full run short.
+            let scaling_only = tris > main_size * 2;
+            if scaling_only
+                && !matches!(
+                    v.method,
+                    TangentMethod::MikkTSpace
+                        | TangentMethod::MikkTSpaceReference
+                        | TangentMethod::Seed
+                )
+            {
+                continue;
+            }
+            if scaling_only && v.precision == Precision::F64 {
+                continue;
+            }
+            let (median_ms, peak, f) = measure(mesh, v, runs)?;
+            let is_reference = v.method == TangentMethod::MikkTSpaceReference;
+            let idx = &mesh.primitive.indices;
+            let normals = &mesh.primitive.normals;
+            let vs_analytic = mesh
+                .exact
+                .as_ref()
+                .map(|e| metrics::vs_analytic(&f, idx, e));
+            let shading = match &mesh.exact {
+                Some(e) => metrics::shading_p99(
+                    idx.len(),
+                    |c| normals[idx[c] as usize],
+                    |c| Some(f.corner(c)),
+                    |c| e[idx[c] as usize],
+                ),
+                None => metrics::shading_p99(
+                    idx.len(),
+                    |c| normals[idx[c] as usize],
+                    |c| Some(f.corner(c)),
+                    |c| Some(reference.corner(c)),
+                ),
+            };
+            let bitwise = if v.method == TangentMethod::MikkTSpace {
+                match (&one_thread_mikk, v.threads) {
+                    (None, _) => {
+                        one_thread_mikk = Some(f.clone());
+                        None
+                    }
+                    (Some(one), _) => Some(one.tangents == f.tangents && one.indices == f.indices),
+                }
+            } else {
+                None
+            };
+            let row = Row {
+                mesh: mesh.name.into(),
+                triangles: tris,
+                method: v.method.name().into(),
+                weighting: match v.method {
+                    TangentMethod::Lengyel(w) => Some(format!("{w:?}").to_lowercase()),
+                    _ => None,
+                },
+                precision: match v.precision {
+                    Precision::F32 => "f32".into(),
+                    Precision::F64 => "f64".into(),
+                },
+                threads: v.threads,
+                runs,
+                median_ms,
+                mtri_per_s: tris as f64 / median_ms / 1e3,
+                peak_extra_bytes: peak,
+                output_tangent_bytes: mesh.primitive.vertex_count() * 16,
+                vs_reference: (!is_reference).then(|| metrics::vs_reference(&f, &reference)),
+                vs_analytic,
+                shading_deg_p99: Some(shading),
+                bitwise_equal_to_one_thread: bitwise,
+            };
+            eprintln!(
+                "{:<17} {:>8} {:<22} {:<4} {}t {:>10.2} ms {:>8.2} Mtri/s  peak {:>7.1} MB",
+                row.mesh,
+                row.triangles,
+                v.method.to_string(),
+                row.precision,
+                row.threads,
+                row.median_ms,
+                row.mtri_per_s,
+                row.peak_extra_bytes as f64 / 1e6
+            );
+            rows.push(row);
+        }
+    }
+    Ok(Results {
+        machine: machine(),
+        quick,
+        results: rows,
+    })
+}
+
+fn repo_root() -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
+}
+
+/// The committed results the README is made from.
+fn results_path() -> PathBuf {
+    repo_root().join("crates/tbn-bench/results.json")
+}
+
+fn write_readme(results: &Results, check: bool) -> Result<()> {
+    let root = repo_root();
+    let readme_path = root.join("README.md");
+    let plot_path = root.join("docs/speed-vs-error.svg");
+    let readme = std::fs::read_to_string(&readme_path).context("reading README.md")?;
+    let new_readme = report::splice_readme(&readme, &report::table(results))?;
+    let plot = report::plot_svg(results);
+    if check {
+        let old_plot = std::fs::read_to_string(&plot_path).unwrap_or_default();
+        if new_readme != readme || old_plot != plot {
+            bail!(
+                "README.md's benchmark section or docs/speed-vs-error.svg is out of date with \
+                 crates/tbn-bench/results.json: run `cargo xtask bench --readme`"
+            );
+        }
+        eprintln!("bench: README table and plot match results.json");
+        return Ok(());
+    }
+    std::fs::create_dir_all(root.join("docs"))?;
+    std::fs::write(&readme_path, new_readme)?;
+    std::fs::write(&plot_path, plot)?;
+    eprintln!("bench: wrote README.md's table and {}", plot_path.display());
+    Ok(())
+}
+
+fn main() -> Result<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let has = |f: &str| args.iter().any(|a| a == f);
+    match args.first().map(String::as_str) {
+        Some("run") => {
+            if cfg!(debug_assertions) {
+                eprintln!("bench: warning: a debug build; use `cargo xtask bench`");
+            }
+            let results = run(has("--quick"))?;
+            let json = serde_json::to_string_pretty(&results)?;
+            if let Some(i) = args.iter().position(|a| a == "--json") {
+                let path = args.get(i + 1).context("--json needs a path")?;
+                std::fs::write(path, &json).with_context(|| format!("writing {path}"))?;
+            }
+            if has("--readme") {
+                std::fs::write(results_path(), &json)?;
+                write_readme(&results, false)?;
+            }
+            eprint!("{}", report::table(&results));
+            Ok(())
+        }
+        Some("readme") => {
+            let path = results_path();
+            let json = std::fs::read_to_string(&path)
+                .with_context(|| format!("reading {}", path.display()))?;
+            let results: Results = serde_json::from_str(&json)
+                .with_context(|| format!("{} does not match the schema", path.display()))?;
+            write_readme(&results, has("--check"))
+        }
+        _ => {
+            eprintln!("usage: tbn-bench run [--quick] [--json PATH] [--readme] | readme [--check]");
+            bail!("unknown command")
+        }
+    }
+}
