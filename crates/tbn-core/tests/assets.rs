@@ -3,30 +3,10 @@
 
 mod common;
 
-use std::path::PathBuf;
+use common::assets;
 
 use tbn_core::diagnostics::AngleStats;
 use tbn_core::{TangentMethod, TangentOptions};
-
-fn assets() -> Option<PathBuf> {
-    let dir = std::env::var_os("TBN_ASSETS")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(concat!(
-                env!("CARGO_MANIFEST_DIR"),
-                "/../../../shared/assets"
-            ))
-        });
-    if dir.is_dir() {
-        Some(dir)
-    } else {
-        eprintln!(
-            "skipping: shared assets not found at {} (set TBN_ASSETS)",
-            dir.display()
-        );
-        None
-    }
-}
 
 /// Every asset file the tests use, relative to the assets folder.
 pub const FILES: [&str; 11] = [

@@ -72,26 +72,7 @@ fn mirrored_halves_sharing_the_mirror_line() {
     // As in the tangent fixture: the right quad mirrors u and shares the edge x = 1 with
     // the same UVs. Two islands (one mirrored), one continuous mirror edge, no flipped
     // triangle, and MikkTSpace splits the two vertices on the mirror line.
-    let p = primitive(
-        vec![
-            Vec3::new(0.0, 0.0, 0.0),
-            Vec3::new(1.0, 0.0, 0.0),
-            Vec3::new(1.0, 1.0, 0.0),
-            Vec3::new(0.0, 1.0, 0.0),
-            Vec3::new(2.0, 0.0, 0.0),
-            Vec3::new(2.0, 1.0, 0.0),
-        ],
-        vec![Vec3::Z; 6],
-        vec![
-            Vec2::new(0.0, 0.0),
-            Vec2::new(1.0, 0.0),
-            Vec2::new(1.0, 1.0),
-            Vec2::new(0.0, 1.0),
-            Vec2::new(0.0, 0.0),
-            Vec2::new(0.0, 1.0),
-        ],
-        vec![0, 1, 2, 0, 2, 3, 1, 4, 5, 1, 5, 2],
-    );
+    let p = common::mirrored_pair();
     let d = diagnose(p);
     assert_eq!(d.islands.count, 2);
     assert_eq!(d.islands.mirrored, 1);

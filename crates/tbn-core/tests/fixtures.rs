@@ -54,31 +54,6 @@ fn single_quad() {
     }
 }
 
-/// Two quads sharing the edge x = 1; the right one mirrors u (u runs 1 → 0 along +X).
-/// Vertices 1 = (1,0) and 2 = (1,1) are shared, with the same UV (u = 1), by both halves.
-fn mirrored_pair() -> tbn_core::Primitive {
-    primitive(
-        vec![
-            Vec3::new(0.0, 0.0, 0.0),
-            Vec3::new(1.0, 0.0, 0.0),
-            Vec3::new(1.0, 1.0, 0.0),
-            Vec3::new(0.0, 1.0, 0.0),
-            Vec3::new(2.0, 0.0, 0.0),
-            Vec3::new(2.0, 1.0, 0.0),
-        ],
-        vec![Vec3::Z; 6],
-        vec![
-            Vec2::new(0.0, 0.0),
-            Vec2::new(1.0, 0.0),
-            Vec2::new(1.0, 1.0),
-            Vec2::new(0.0, 1.0),
-            Vec2::new(0.0, 0.0),
-            Vec2::new(0.0, 1.0),
-        ],
-        vec![0, 1, 2, 0, 2, 3, 1, 4, 5, 1, 5, 2],
-    )
-}
-
 #[test]
 fn mirrored_pair_mikktspace_and_lengyel_split_the_seam() {
     // Left half: T = +X, w = +1. Right half: ∂P/∂u = −X and ∂P/∂v = +Y, so T = −X and

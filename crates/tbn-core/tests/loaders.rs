@@ -1,6 +1,10 @@
 //! Loader tests: the shared real assets (skipped when absent) and hand-made bad inputs.
 #![cfg(all(feature = "gltf", feature = "obj"))]
 
+mod common;
+
+use common::assets;
+
 use std::fs;
 use std::path::{Path, PathBuf};
 
@@ -11,25 +15,6 @@ use tbn_core::{ImageSource, LoadError, MeshError, Primitive, Scene, SourceFormat
 
 // ---------------------------------------------------------------------------------------
 // Helpers
-
-/// The shared assets folder (`$TBN_ASSETS`, else `../shared/assets` from the repository
-/// root), or `None` after printing a notice when it is absent.
-fn assets() -> Option<PathBuf> {
-    let dir = std::env::var_os("TBN_ASSETS")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(concat!(
-                env!("CARGO_MANIFEST_DIR"),
-                "/../../../shared/assets"
-            ))
-        });
-    if dir.is_dir() {
-        Some(dir)
-    } else {
-        eprintln!("skipping: TBN_ASSETS folder {} not found", dir.display());
-        None
-    }
-}
 
 fn load_asset(dir: &Path, relative: &str) -> Scene {
     let path = dir.join(relative);

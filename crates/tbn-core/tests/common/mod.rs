@@ -1,6 +1,8 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
+use std::path::PathBuf;
+
 use glam::{Vec2, Vec3, Vec4};
 use tbn_core::{Primitive, TangentFrames, TangentMethod, TangentOptions, UvConvention};
 
@@ -226,4 +228,52 @@ pub fn random_mesh(rng: &mut Rng, adversarial: bool) -> Primitive {
         }
     }
     primitive(positions, normals, uvs, indices)
+}
+
+/// The shared assets folder (`$TBN_ASSETS`, else `../shared/assets` from the repository
+/// root), or `None` after printing a notice when it is absent.
+pub fn assets() -> Option<PathBuf> {
+    let dir = std::env::var_os("TBN_ASSETS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            PathBuf::from(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/../../../shared/assets"
+            ))
+        });
+    if dir.is_dir() {
+        Some(dir)
+    } else {
+        eprintln!(
+            "skipping: shared assets not found at {} (set TBN_ASSETS)",
+            dir.display()
+        );
+        None
+    }
+}
+
+/// Two unit quads facing +Z sharing the edge x = 1; the right one mirrors u (u runs 1 → 0
+/// along +X). Vertices 1 = (1,0) and 2 = (1,1) are shared, with the same UV (u = 1), by
+/// both halves.
+pub fn mirrored_pair() -> Primitive {
+    primitive(
+        vec![
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0),
+            Vec3::new(2.0, 0.0, 0.0),
+            Vec3::new(2.0, 1.0, 0.0),
+        ],
+        vec![Vec3::Z; 6],
+        vec![
+            Vec2::new(0.0, 0.0),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(1.0, 1.0),
+            Vec2::new(0.0, 1.0),
+            Vec2::new(0.0, 0.0),
+            Vec2::new(0.0, 1.0),
+        ],
+        vec![0, 1, 2, 0, 2, 3, 1, 4, 5, 1, 5, 2],
+    )
 }
