@@ -54,7 +54,13 @@ fn repo_root() -> Result<PathBuf> {
 
 fn cargo(root: &Path, args: &[&str]) -> Result<()> {
     eprintln!("xtask: cargo {}", args.join(" "));
-    let status = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
+    let mut command = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
+    GPU_ENV.with(|e| {
+        for (k, v) in e.borrow().iter() {
+            command.env(k, v);
+        }
+    });
+    let status = command
         .args(args)
         .current_dir(root)
         .status()
@@ -77,6 +83,7 @@ fn test(root: &Path, extra: &[String]) -> Result<()> {
             assets.display()
         );
     }
+    prepare_gpu()?;
     cargo(root, &["fmt", "--all", "--", "--check"])?;
     cargo(
         root,
@@ -106,4 +113,63 @@ fn test(root: &Path, extra: &[String]) -> Result<()> {
             "--check",
         ],
     )
+}
+
+/// Mesa's lavapipe: Vulkan on the CPU, deterministic run to run.
+const LAVAPIPE_ICD: &str = "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json";
+
+/// Makes sure the image tests have an adapter. Unless `TBN_GPU=native` asks for the
+/// machine's own GPU, they are pinned to lavapipe (the golden images were made on it);
+/// lavapipe is installed with apt when missing and this runs as root on Debian/Ubuntu.
+fn prepare_gpu() -> Result<()> {
+    if std::env::var("TBN_GPU").as_deref() == Ok("native") {
+        eprintln!("xtask: TBN_GPU=native: image tests use the first adapter wgpu finds");
+        return Ok(());
+    }
+    if !Path::new(LAVAPIPE_ICD).exists() {
+        let root = Command::new("id")
+            .arg("-u")
+            .output()
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim() == "0")
+            .unwrap_or(false);
+        let apt = Path::new("/usr/bin/apt-get").exists();
+        if !(root && apt) {
+            bail!(
+                "the image tests need a Vulkan driver; install Mesa's lavapipe with\n  \
+                 sudo apt-get install -y mesa-vulkan-drivers libvulkan1\n\
+                 (or set TBN_GPU=native to use this machine's GPU)"
+            );
+        }
+        eprintln!("xtask: installing lavapipe (mesa-vulkan-drivers libvulkan1)");
+        let install = || {
+            Command::new("apt-get")
+                .args(["install", "-y", "-q", "mesa-vulkan-drivers", "libvulkan1"])
+                .env("DEBIAN_FRONTEND", "noninteractive")
+                .status()
+        };
+        let ok = install().map(|s| s.success()).unwrap_or(false) || {
+            let _ = Command::new("apt-get").args(["update", "-q"]).status();
+            install().map(|s| s.success()).unwrap_or(false)
+        };
+        if !ok || !Path::new(LAVAPIPE_ICD).exists() {
+            bail!("installing mesa-vulkan-drivers failed; see the apt output above");
+        }
+    }
+    eprintln!("xtask: image tests pinned to lavapipe ({LAVAPIPE_ICD}, WGPU_BACKEND=vulkan)");
+    // `std::env::set_var` is unsafe in edition 2024, so the variables go on each command.
+    GPU_ENV.with(|e| {
+        e.borrow_mut().extend([
+            ("VK_ICD_FILENAMES", LAVAPIPE_ICD),
+            ("WGPU_BACKEND", "vulkan"),
+            ("NODEVICE_SELECT", "1"),
+            // Debian's validation layers report a false SPIR-V error on every shader.
+            ("WGPU_DEBUG", "0"),
+        ])
+    });
+    Ok(())
+}
+
+thread_local! {
+    static GPU_ENV: std::cell::RefCell<Vec<(&'static str, &'static str)>> =
+        const { std::cell::RefCell::new(Vec::new()) };
 }

@@ -3,6 +3,7 @@
 //! Exit codes: 0 clean, 1 findings, 2 error.
 
 mod check;
+mod render;
 mod tangents;
 
 use std::path::PathBuf;
@@ -57,6 +58,45 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Render a file (or the built-in brick scene) to a PNG, headless.
+    ///
+    /// `--view compare` writes the assignment's Figure 2: left without, right with normal
+    /// mapping, same camera. Uses the first GPU adapter; on a machine without a GPU install
+    /// Mesa's lavapipe (apt-get install mesa-vulkan-drivers libvulkan1).
+    Render {
+        /// A glTF (.gltf, .glb) or OBJ file; the built-in scene when absent.
+        file: Option<PathBuf>,
+        /// The PNG to write (never overwritten unless --force).
+        #[arg(long)]
+        out: PathBuf,
+        /// Image size, WIDTHxHEIGHT.
+        #[arg(long, default_value = "512x512")]
+        size: String,
+        /// What to draw: lit, lit-flat, compare, tangent, bitangent, normal, handedness, uv,
+        /// texel-normal, shading-normal, method-diff.
+        #[arg(long, default_value = "lit")]
+        view: String,
+        /// Tangent method for primitives that need tangents (default: stored if valid, else
+        /// mikktspace); for method-diff, the method compared with mikktspace.
+        #[arg(long, value_enum)]
+        method: Option<MethodArg>,
+        /// Camera: orbit:YAW,PITCH,DIST (degrees, degrees, bounding radii) or front-ortho.
+        #[arg(long, default_value = "orbit:30,20,2.8")]
+        camera: String,
+        /// Read normal maps as DirectX (green down).
+        #[arg(long)]
+        flip_green: bool,
+        /// Light per fragment in view space instead of the assignment's tangent space.
+        #[arg(long)]
+        world_space: bool,
+        /// Draw T/B/N lines (tangent red, bitangent green, normal blue; yellow/magenta where
+        /// w = -1) for every N-th vertex.
+        #[arg(long, value_name = "N")]
+        lines: Option<usize>,
+        /// Overwrite --out if it exists.
+        #[arg(long)]
+        force: bool,
+    },
 }
 
 /// The tangent methods, by their CLI names.
@@ -99,6 +139,32 @@ fn main() -> ExitCode {
             f64,
             json,
         } => tangents::run(&file, method.method(), uv_set, f64, json, &mut out),
+        Command::Render {
+            file,
+            out: png,
+            size,
+            view,
+            method,
+            camera,
+            flip_green,
+            world_space,
+            lines,
+            force,
+        } => render::run(
+            &render::Args {
+                file,
+                out: png,
+                size,
+                view,
+                method: method.map(MethodArg::method),
+                camera,
+                flip_green,
+                world_space,
+                lines,
+                force,
+            },
+            &mut out,
+        ),
     };
     match result {
         Ok(code) => ExitCode::from(code),

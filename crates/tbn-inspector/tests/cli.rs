@@ -185,3 +185,93 @@ fn tangents_on_every_asset() {
         }
     }
 }
+
+#[test]
+fn render_writes_png_and_never_overwrites() {
+    let dir = scratch("render");
+    let out = dir.join("fig2.png");
+    let _ = std::fs::remove_file(&out);
+    let o = tbn(
+        &[
+            "render", "--view", "compare", "--size", "96x48", "--out", "fig2.png",
+        ],
+        &dir,
+    );
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let img = image_size(&out);
+    assert_eq!(img, (96, 48));
+    let before = std::fs::read(&out).unwrap();
+    let o = tbn(
+        &[
+            "render", "--view", "lit", "--size", "32x32", "--out", "fig2.png",
+        ],
+        &dir,
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--force"));
+    assert_eq!(std::fs::read(&out).unwrap(), before);
+    let o = tbn(&["render", "--view", "sideways", "--out", "x.png"], &dir);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("method-diff"));
+    let o = tbn(&["render", "--size", "0x5", "--out", "x.png"], &dir);
+    assert_eq!(o.status.code(), Some(2));
+    let o = tbn(&["render", "--camera", "orbit:1,2", "--out", "x.png"], &dir);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+/// Width and height from a PNG's IHDR.
+fn image_size(path: &Path) -> (u32, u32) {
+    let b = std::fs::read(path).expect("png");
+    assert_eq!(&b[1..4], b"PNG");
+    let be = |i: usize| u32::from_be_bytes([b[i], b[i + 1], b[i + 2], b[i + 3]]);
+    (be(16), be(20))
+}
+
+#[test]
+fn render_every_view_of_a_shared_asset() {
+    let Some(dir) = assets() else { return };
+    let out = scratch("render-assets");
+    for view in [
+        "lit",
+        "lit-flat",
+        "compare",
+        "tangent",
+        "bitangent",
+        "normal",
+        "handedness",
+        "uv",
+        "texel-normal",
+        "shading-normal",
+        "method-diff",
+    ] {
+        let png = out.join(format!("{view}.png"));
+        let o = tbn(
+            &[
+                "render",
+                "NormalTangentMirrorTest/glTF-Binary/NormalTangentMirrorTest.glb",
+                "--view",
+                view,
+                "--size",
+                "64x64",
+                "--camera",
+                "front-ortho",
+                "--force",
+                "--out",
+                png.to_str().unwrap(),
+            ],
+            &dir,
+        );
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{view}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert_eq!(image_size(&png), (64, 64));
+    }
+}

@@ -55,6 +55,7 @@ pub fn load(path: &Path) -> Result<Scene, LoadError> {
 /// The checks every loader applies to a primitive before returning it: the invariants of
 /// [`Primitive`], finite values, and normals (reconstructed when `primitive.normals` is
 /// empty).
+#[cfg_attr(not(any(feature = "gltf", feature = "obj")), allow(dead_code))]
 pub(crate) fn finish_primitive(mut primitive: Primitive) -> Result<Primitive, MeshError> {
     if primitive.normals.is_empty() && !primitive.positions.is_empty() {
         // Validate indices before reconstructing from them.

@@ -1,0 +1,508 @@
+//! Rendering tests on a real adapter. `cargo xtask test` provides one on machines without a
+//! GPU: Mesa's lavapipe (Vulkan on the CPU), which is deterministic run to run. Every test
+//! fails on any wgpu validation error.
+//!
+//! Golden images (tests/golden/*.png) were generated on lavapipe, llvmpipe (LLVM 15.0.6,
+//! 256 bits), Mesa 22.3.6, Vulkan backend; tolerance: per channel ≤ 2/255 on all but 0.5 %
+//! of the pixels. `UPDATE_GOLDENS=1 cargo test -p tbn-render --test render` rewrites them.
+
+#![allow(clippy::unwrap_used)] // test helpers: a failure is the test failing
+
+use std::io::Cursor;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use glam::{Vec2, Vec3, Vec4};
+use image::{ImageFormat, Rgba, RgbaImage};
+use tbn_core::{
+    Image, ImageSource, Material, NormalTexture, Primitive, Scene, TextureRef, UvConvention,
+};
+use tbn_render::{Bounds, Camera, RenderOptions, Renderer, ShadingSpace, UploadOptions, View};
+
+fn renderer() -> Renderer {
+    let r = Renderer::new_headless().unwrap_or_else(|e| panic!("{e}"));
+    if let Some(a) = r.adapter_info() {
+        eprintln!(
+            "adapter: {} ({:?}, {:?}), driver {}",
+            a.name, a.backend, a.device_type, a.driver_info
+        );
+    }
+    r
+}
+
+fn assert_no_errors(r: &Renderer) {
+    let e = r.take_errors();
+    assert!(e.is_empty(), "wgpu validation errors: {e:?}");
+}
+
+fn png(img: &RgbaImage) -> Arc<[u8]> {
+    let mut bytes = Vec::new();
+    img.write_to(&mut Cursor::new(&mut bytes), ImageFormat::Png)
+        .unwrap();
+    Arc::from(bytes)
+}
+
+/// A unit quad in z = 0 facing +Z, T = +X, B = +Y (glTF UVs: v runs down the image), with
+/// a uniform normal map of tangent-space vector `n` (or none), grey base colour.
+fn quad_scene(normal: Option<Vec3>, green_down: bool) -> Scene {
+    let primitive = Primitive {
+        positions: vec![
+            Vec3::new(-0.5, -0.5, 0.0),
+            Vec3::new(0.5, -0.5, 0.0),
+            Vec3::new(0.5, 0.5, 0.0),
+            Vec3::new(-0.5, 0.5, 0.0),
+        ],
+        normals: vec![Vec3::Z; 4],
+        uv_sets: vec![vec![
+            Vec2::new(0.0, 1.0),
+            Vec2::new(1.0, 1.0),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(0.0, 0.0),
+        ]],
+        uv_convention: UvConvention::TopLeft,
+        indices: vec![0, 1, 2, 0, 2, 3],
+        material: Some(0),
+        ..Default::default()
+    };
+    let mut scene = Scene::from_primitive(primitive);
+    let mut material = Material {
+        base_color_factor: Vec4::new(0.8, 0.8, 0.8, 1.0),
+        ..Default::default()
+    };
+    if let Some(n) = normal {
+        let n = n.normalize();
+        let y = if green_down { -n.y } else { n.y };
+        let e = |c: f32| ((c * 0.5 + 0.5) * 255.0).round() as u8;
+        let img = RgbaImage::from_pixel(8, 8, Rgba([e(n.x), e(y), e(n.z), 255]));
+        scene.images.push(Image {
+            name: Some("test normal map".into()),
+            source: ImageSource::Bytes {
+                bytes: png(&img),
+                mime_type: Some("image/png".into()),
+            },
+        });
+        material.normal_texture = Some(NormalTexture {
+            texture: TextureRef {
+                image: 0,
+                tex_coord: 0,
+                transform: None,
+            },
+            scale: 1.0,
+        });
+    }
+    scene.materials.push(material);
+    scene
+}
+
+fn render(
+    r: &mut Renderer,
+    scene: &Scene,
+    upload: UploadOptions,
+    options: RenderOptions,
+    camera: impl Fn(Bounds) -> Camera,
+    size: u32,
+) -> RgbaImage {
+    let gpu = r.upload(scene, &upload).unwrap();
+    let img = r
+        .render_image(&gpu, &camera(gpu.bounds), &options, size, size)
+        .unwrap();
+    assert_no_errors(r);
+    img
+}
+
+/// (max channel difference, mean channel difference, fraction of pixels over `tol`).
+fn diff(a: &RgbaImage, b: &RgbaImage, tol: u8) -> (u8, f64, f64) {
+    assert_eq!(a.dimensions(), b.dimensions());
+    let mut max = 0u8;
+    let mut sum = 0u64;
+    let mut over = 0usize;
+    for (p, q) in a.pixels().zip(b.pixels()) {
+        let d = (0..3).map(|c| p.0[c].abs_diff(q.0[c])).max().unwrap_or(0);
+        max = max.max(d);
+        sum += u64::from(d);
+        over += usize::from(d > tol);
+    }
+    let n = (a.width() * a.height()) as f64;
+    (max, sum as f64 / n, over as f64 / n)
+}
+
+fn oblique(b: Bounds) -> Camera {
+    Camera::orbit(b, 35f32.to_radians(), 20f32.to_radians(), 2.0)
+}
+
+#[test]
+fn flat_normal_map_renders_like_no_normal_map() {
+    // (128, 128, 255) decodes to (0.004, 0.004, 1): 0.3° off +Z, below one 8-bit step of
+    // Lambert shading.
+    let mut r = renderer();
+    let with = render(
+        &mut r,
+        &quad_scene(Some(Vec3::Z), false),
+        UploadOptions::default(),
+        RenderOptions::default(),
+        oblique,
+        96,
+    );
+    let without = render(
+        &mut r,
+        &quad_scene(None, false),
+        UploadOptions::default(),
+        RenderOptions::default(),
+        oblique,
+        96,
+    );
+    let (max, mean, _) = diff(&with, &without, 1);
+    eprintln!("flat map vs none: max {max}, mean {mean:.4}");
+    assert!(max <= 1, "max {max}");
+}
+
+#[test]
+fn map_tilted_toward_the_eye_brightens() {
+    // The camera sits on the +X side, so tilting the texel normal toward +X (= T) turns the
+    // surface toward the eye-light: brighter. Tilting it toward −X: darker.
+    let mut r = renderer();
+    let cam = |b: Bounds| Camera::orbit(b, 60f32.to_radians(), 0.0, 3.0);
+    let centre = |img: &RgbaImage| img.get_pixel(img.width() / 2, img.height() / 2).0[0];
+    let flat = centre(&render(
+        &mut r,
+        &quad_scene(None, false),
+        UploadOptions::default(),
+        RenderOptions::default(),
+        cam,
+        64,
+    ));
+    let toward = centre(&render(
+        &mut r,
+        &quad_scene(Some(Vec3::new(0.6, 0.0, 0.8)), false),
+        UploadOptions::default(),
+        RenderOptions::default(),
+        cam,
+        64,
+    ));
+    let away = centre(&render(
+        &mut r,
+        &quad_scene(Some(Vec3::new(-0.6, 0.0, 0.8)), false),
+        UploadOptions::default(),
+        RenderOptions::default(),
+        cam,
+        64,
+    ));
+    eprintln!("centre red: away {away}, flat {flat}, toward {toward}");
+    assert!(
+        toward > flat + 20 && flat > away + 20,
+        "{away} {flat} {toward}"
+    );
+}
+
+#[test]
+fn green_flip_reads_directx_maps_as_opengl() {
+    // A map tilted toward +B (green up); the DirectX version stores −y. With --flip-green the
+    // DirectX map renders exactly like the OpenGL one; without it, visibly differently.
+    let mut r = renderer();
+    let n = Vec3::new(0.2, 0.6, 0.77);
+    let gl = render(
+        &mut r,
+        &quad_scene(Some(n), false),
+        UploadOptions::default(),
+        RenderOptions::default(),
+        oblique,
+        64,
+    );
+    let dx_flipped = render(
+        &mut r,
+        &quad_scene(Some(n), true),
+        UploadOptions::default(),
+        RenderOptions {
+            flip_green: true,
+            ..Default::default()
+        },
+        oblique,
+        64,
+    );
+    let dx_raw = render(
+        &mut r,
+        &quad_scene(Some(n), true),
+        UploadOptions::default(),
+        RenderOptions::default(),
+        oblique,
+        64,
+    );
+    let (max, _, _) = diff(&gl, &dx_flipped, 0);
+    // Encoding −y rounds like +y, up to one 8-bit step.
+    assert!(max <= 1, "flipped DirectX vs OpenGL: max {max}");
+    let (max_raw, _, _) = diff(&gl, &dx_raw, 0);
+    assert!(max_raw > 20, "raw DirectX should differ: {max_raw}");
+}
+
+#[test]
+fn tangent_and_world_space_shading_agree() {
+    // The assignment moves the eye vector into tangent space per vertex and interpolates
+    // it; the world-space variant moves the texel per fragment. On the smooth built-in
+    // scene they differ only by that interpolation.
+    let mut r = renderer();
+    let scene = tbn_render::default_scene();
+    let a = render(
+        &mut r,
+        &scene,
+        UploadOptions::default(),
+        RenderOptions::default(),
+        oblique,
+        128,
+    );
+    let b = render(
+        &mut r,
+        &scene,
+        UploadOptions::default(),
+        RenderOptions {
+            shading_space: ShadingSpace::World,
+            ..Default::default()
+        },
+        oblique,
+        128,
+    );
+    let (max, mean, over) = diff(&a, &b, 2);
+    eprintln!(
+        "tangent vs world space: max {max}, mean {mean:.4}, over 2: {:.4} %",
+        100.0 * over
+    );
+    assert!(
+        mean < 0.25 && over < 0.01,
+        "max {max} mean {mean} over {over}"
+    );
+}
+
+#[test]
+fn sign_form_equals_explicit_bitangent() {
+    let mut r = renderer();
+    let scene = tbn_render::default_scene();
+    let sign = render(
+        &mut r,
+        &scene,
+        UploadOptions::default(),
+        RenderOptions::default(),
+        oblique,
+        96,
+    );
+    let explicit = render(
+        &mut r,
+        &scene,
+        UploadOptions {
+            explicit_bitangents: true,
+            ..Default::default()
+        },
+        RenderOptions::default(),
+        oblique,
+        96,
+    );
+    let (max, mean, _) = diff(&sign, &explicit, 0);
+    eprintln!("sign vs explicit bitangent: max {max}, mean {mean:.5}");
+    assert!(max <= 1, "max {max}");
+}
+
+#[test]
+fn only_needed_streams_and_pipelines() {
+    // No normal map: no tangent stream, and the lit view compiles one pipeline.
+    let mut r = renderer();
+    let scene = quad_scene(None, false);
+    let gpu = r.upload(&scene, &UploadOptions::default()).unwrap();
+    assert!(matches!(
+        gpu.decisions[0],
+        tbn_core::policy::Decision::NotNeeded { .. }
+    ));
+    let _ = r
+        .render_image(
+            &gpu,
+            &oblique(gpu.bounds),
+            &RenderOptions::default(),
+            16,
+            16,
+        )
+        .unwrap();
+    assert_eq!(r.pipeline_count(), 1);
+    assert_no_errors(&r);
+}
+
+fn golden_dir() -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden"))
+}
+
+#[test]
+fn default_scene_in_every_view_matches_goldens() {
+    let mut r = renderer();
+    let scene = tbn_render::default_scene();
+    let update = std::env::var_os("UPDATE_GOLDENS").is_some();
+    let mut failures = Vec::new();
+    for view in View::ALL {
+        let upload = UploadOptions {
+            all_tangents: view.needs_tangents(),
+            diff_against: (view == View::MethodDiff).then_some(tbn_core::TangentMethod::Lengyel(
+                tbn_core::FaceWeighting::Uniform,
+            )),
+            ..Default::default()
+        };
+        let gpu = r.upload(&scene, &upload).unwrap();
+        let options = RenderOptions {
+            view,
+            diff_max_deg: 2.0,
+            ..Default::default()
+        };
+        let (w, h) = if view == View::Compare {
+            (192, 96)
+        } else {
+            (128, 96)
+        };
+        let img = r
+            .render_image(&gpu, &oblique(gpu.bounds), &options, w, h)
+            .unwrap();
+        assert_no_errors(&r);
+        let path = golden_dir().join(format!("default_{}.png", view.name()));
+        if update {
+            std::fs::create_dir_all(golden_dir()).unwrap();
+            img.save(&path).unwrap();
+            continue;
+        }
+        let golden = image::open(&path)
+            .unwrap_or_else(|e| panic!("{}: {e} (UPDATE_GOLDENS=1 writes it)", path.display()))
+            .to_rgba8();
+        let (max, mean, over) = diff(&img, &golden, 2);
+        eprintln!(
+            "{}: max {max}, mean {mean:.4}, over tolerance {:.3} %",
+            view.name(),
+            100.0 * over
+        );
+        if over > 0.005 {
+            let new = path.with_extension("new.png");
+            img.save(&new).unwrap();
+            failures.push(format!(
+                "{} (max {max}, {:.2} % over; wrote {})",
+                view.name(),
+                100.0 * over,
+                new.display()
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "changed: {failures:?}");
+}
+
+fn assets() -> Option<PathBuf> {
+    let dir = std::env::var_os("TBN_ASSETS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            PathBuf::from(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/../../../shared/assets"
+            ))
+        });
+    if dir.is_dir() {
+        Some(dir)
+    } else {
+        eprintln!(
+            "skipping: shared assets not found at {} (set TBN_ASSETS)",
+            dir.display()
+        );
+        None
+    }
+}
+
+#[test]
+fn shared_assets_render_without_validation_errors() {
+    let Some(dir) = assets() else { return };
+    let mut r = renderer();
+    for file in [
+        "NormalTangentTest/glTF/NormalTangentTest.gltf",
+        "NormalTangentMirrorTest/glTF-Binary/NormalTangentMirrorTest.glb",
+        "BoxWithSpaces/glTF/Box With Spaces.gltf",
+        "AvocadoOBJ/avocado.obj",
+    ] {
+        let scene = tbn_core::loaders::load(&dir.join(file)).unwrap();
+        for view in [View::Lit, View::Compare, View::Handedness] {
+            let upload = UploadOptions {
+                all_tangents: view.needs_tangents(),
+                ..Default::default()
+            };
+            let gpu = r.upload(&scene, &upload).unwrap();
+            let img = r
+                .render_image(
+                    &gpu,
+                    &Camera::front_ortho(gpu.bounds),
+                    &RenderOptions {
+                        view,
+                        ..Default::default()
+                    },
+                    64,
+                    64,
+                )
+                .unwrap();
+            assert_no_errors(&r);
+            // Something was drawn: not every pixel is the background.
+            let bg = img.get_pixel(0, 0).0;
+            assert!(
+                img.pixels().any(|p| p.0 != bg),
+                "{file} {view:?}: blank image"
+            );
+        }
+    }
+}
+
+#[test]
+fn tbn_lines_are_drawn_in_their_colours() {
+    // The quad's frame: T = +X red, B = +Y green, N = +Z blue (seen from the front, N points
+    // at the camera and covers no pixels beyond its base).
+    let mut r = renderer();
+    let scene = quad_scene(Some(Vec3::Z), false);
+    let upload = UploadOptions {
+        all_tangents: true,
+        ..Default::default()
+    };
+    let lines = tbn_render::LineOptions {
+        length: 0.5,
+        ..Default::default()
+    };
+    let with = render(
+        &mut r,
+        &scene,
+        upload,
+        RenderOptions {
+            lines: Some(lines),
+            ..Default::default()
+        },
+        Camera::front_ortho,
+        96,
+    );
+    let without = render(
+        &mut r,
+        &scene,
+        upload,
+        RenderOptions::default(),
+        Camera::front_ortho,
+        96,
+    );
+    // Line colours are linear; the sRGB target stores 0.1 as 89.
+    let red = with
+        .pixels()
+        .filter(|p| p.0[0] > 200 && p.0[1] < 100 && p.0[2] < 100)
+        .count();
+    let green = with
+        .pixels()
+        .filter(|p| p.0[1] > 200 && p.0[0] < 100 && p.0[2] < 100)
+        .count();
+    assert!(red > 10 && green > 10, "red {red} green {green}");
+    assert!(
+        without.pixels().all(|p| !(p.0[0] > 200 && p.0[1] < 100)),
+        "no lines without the option"
+    );
+    // Every 4th vertex of 4 vertices: one frame, three lines, six vertices.
+    let frames = [(Vec3::ZERO, Vec3::Z, Vec4::new(1.0, 0.0, 0.0, -1.0)); 4];
+    let v = tbn_render::line_vertices(
+        &frames,
+        &tbn_render::LineOptions {
+            every: 4,
+            ..Default::default()
+        },
+        1.0,
+    );
+    assert_eq!(v.len(), 6);
+    // w = −1: the bitangent is cross(N, T)·w = −Y, drawn yellow.
+    assert_eq!(v[3][1] - v[2][1], -1.0);
+    assert_eq!(&v[3][3..6], &[1.0, 0.9, 0.0]);
+}
