@@ -506,3 +506,141 @@ fn tbn_lines_are_drawn_in_their_colours() {
     assert_eq!(v[3][1] - v[2][1], -1.0);
     assert_eq!(&v[3][3..6], &[1.0, 0.9, 0.0]);
 }
+
+/// Mean per-channel difference between the left and right halves of every pair of tiles in
+/// a front view of NormalTangentTest / NormalTangentMirrorTest: each pair is real geometry
+/// (left) beside a flat quad with that geometry baked into its normal map (right), so with
+/// correct tangents the halves look alike. Pairs are found as runs of non-background pixels.
+fn pair_differences(img: &RgbaImage) -> Vec<f64> {
+    let bg = img.get_pixel(0, 0).0;
+    let is_bg = |x: u32, y: u32| {
+        let p = img.get_pixel(x, y).0;
+        (0..3).all(|c| p[c].abs_diff(bg[c]) <= 2)
+    };
+    let (w, h) = img.dimensions();
+    // Rows of tiles: maximal runs of scanlines that cross wide runs of foreground.
+    let mut diffs = Vec::new();
+    let mut y = 0;
+    while y < h {
+        let runs: Vec<(u32, u32)> = {
+            let mut v = Vec::new();
+            let mut x = 0;
+            while x < w {
+                if is_bg(x, y) {
+                    x += 1;
+                    continue;
+                }
+                let s = x;
+                while x < w && !is_bg(x, y) {
+                    x += 1;
+                }
+                v.push((s, x));
+            }
+            v
+        };
+        // A row of tiles: several runs at least 20 pixels wide.
+        let wide: Vec<(u32, u32)> = runs.into_iter().filter(|(a, b)| b - a >= 20).collect();
+        if wide.len() < 2 {
+            y += 1;
+            continue;
+        }
+        // The band: scanlines below where the first run's centre column stays foreground.
+        let cx = (wide[0].0 + wide[0].1) / 2;
+        let mut y1 = y;
+        while y1 < h && !is_bg(cx, y1) {
+            y1 += 1;
+        }
+        let (top, bottom) = (y + (y1 - y) / 6, y1 - (y1 - y) / 6);
+        // Tiles come in pairs: real geometry, then its normal-mapped quad.
+        for pair in wide.chunks_exact(2) {
+            let ((a, b), (c, d)) = (pair[0], pair[1]);
+            let width = (b - a).min(d - c);
+            let mut sum = 0u64;
+            let mut n = 0u64;
+            for yy in top..bottom {
+                for dx in width / 6..width - width / 6 {
+                    let l = img.get_pixel(a + dx, yy).0;
+                    let r = img.get_pixel(c + dx, yy).0;
+                    for ch in 0..3 {
+                        sum += u64::from(l[ch].abs_diff(r[ch]));
+                        n += 1;
+                    }
+                }
+            }
+            diffs.push(sum as f64 / n.max(1) as f64);
+        }
+        y = y1 + 1;
+    }
+    diffs
+}
+
+/// Measured on lavapipe (mean 8-bit difference per channel between geometry and quad):
+/// NormalTangentTest 5.7 with MikkTSpace against 15.0 with green flipped and 15.0 with the
+/// seed's tangents; NormalTangentMirrorTest 6.1 against 12.6 and 9.9 (the seed's constant
+/// w = −1 happens to be right on its mirrored quads). The test asks for at least 30 % less.
+#[test]
+fn normal_mapped_quads_match_their_geometry() {
+    let Some(dir) = assets() else { return };
+    let mut r = renderer();
+    for file in [
+        "NormalTangentTest/glTF/NormalTangentTest.gltf",
+        "NormalTangentMirrorTest/glTF/NormalTangentMirrorTest.gltf",
+    ] {
+        let scene = tbn_core::loaders::load(&dir.join(file)).unwrap();
+        let gpu = r.upload(&scene, &UploadOptions::default()).unwrap();
+        let cam = Camera::front_ortho(gpu.bounds);
+        let right = r
+            .render_image(&gpu, &cam, &RenderOptions::default(), 480, 480)
+            .unwrap();
+        let wrong = r
+            .render_image(
+                &gpu,
+                &cam,
+                &RenderOptions {
+                    flip_green: true,
+                    ..Default::default()
+                },
+                480,
+                480,
+            )
+            .unwrap();
+        assert_no_errors(&r);
+        let good = pair_differences(&right);
+        let bad = pair_differences(&wrong);
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+        eprintln!(
+            "{file}: {} pairs, mean difference {:.2} (green flipped: {:.2}); per pair {good:.1?}",
+            good.len(),
+            mean(&good),
+            mean(&bad)
+        );
+        assert!(good.len() >= 15, "{file}: found {} pairs", good.len());
+        // The seed's frames (w = −1 everywhere) light every quad from the wrong side.
+        let seed_gpu = r
+            .upload(
+                &scene,
+                &UploadOptions {
+                    method: Some(tbn_core::TangentMethod::Seed),
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+        let seed = pair_differences(
+            &r.render_image(&seed_gpu, &cam, &RenderOptions::default(), 480, 480)
+                .unwrap(),
+        );
+        eprintln!("{file}: with the seed's tangents {:.2}", mean(&seed));
+        assert!(
+            mean(&good) < 0.7 * mean(&seed),
+            "{file}: {:.2} vs seed {:.2}",
+            mean(&good),
+            mean(&seed)
+        );
+        assert!(
+            mean(&good) < 0.7 * mean(&bad),
+            "{file}: {:.2} vs flipped {:.2}",
+            mean(&good),
+            mean(&bad)
+        );
+    }
+}
