@@ -15,7 +15,28 @@ fn main() -> Result<()> {
     match args.first().map(String::as_str) {
         Some("test") => test(&root, &args[1..]),
         Some("build") => cargo(&root, &["build", "--workspace", "--release"]),
+        Some("assets") => {
+            let dir = root.join("assets");
+            let dir = dir.to_string_lossy();
+            let mut a = vec![
+                "run",
+                "--locked",
+                "-q",
+                "-p",
+                "tbn-render",
+                "--example",
+                "assets",
+                "--",
+            ];
+            if args.iter().any(|a| a == "--check") {
+                a.push("--check");
+            }
+            a.push(&dir);
+            cargo(&root, &a)
+        }
+        Some("snapshots") => snapshots(&root, args.iter().any(|a| a == "--accept")),
         Some("bench") => {
+            prepare_gpu()?;
             let mut a = vec![
                 "run",
                 "--release",
@@ -35,6 +56,8 @@ fn main() -> Result<()> {
                  test [ARGS]   fmt check, clippy -D warnings, cargo test --workspace [ARGS],\n                \
                  and a check that the README's benchmark table matches its JSON\n  \
                  build         release build of the workspace\n  \
+                 assets [--check]  write (or verify) the built-in scene's textures in assets/\n  \
+                 snapshots [--accept]  list changed image and insta snapshots; accept them\n  \
                  bench [--quick] [--json PATH] [--readme]\n                \
                  speed and accuracy of every tangent method (release build);\n                \
                  --readme rewrites the README table, the plot and the committed JSON"
@@ -112,7 +135,95 @@ fn test(root: &Path, extra: &[String]) -> Result<()> {
             "readme",
             "--check",
         ],
+    )?;
+    let assets = root.join("assets");
+    let assets = assets.to_string_lossy();
+    cargo(
+        root,
+        &[
+            "run",
+            "--locked",
+            "-q",
+            "-p",
+            "tbn-render",
+            "--example",
+            "assets",
+            "--",
+            "--check",
+            &assets,
+        ],
     )
+}
+
+/// Pending snapshots: image goldens that a test rewrote as `NAME.new.png` (with
+/// `NAME.diff.png` beside), and insta's `NAME.snap.new`.
+fn pending(dir: &Path, out: &mut Vec<PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let p = e.path();
+        let name = p
+            .file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or_default()
+            .to_owned();
+        if p.is_dir() {
+            if name != "target" && !name.starts_with('.') {
+                pending(&p, out);
+            }
+        } else if name.ends_with(".new.png") || name.ends_with(".snap.new") {
+            out.push(p);
+        }
+    }
+}
+
+/// Lists changed snapshots and, with `accept`, replaces the accepted ones by them.
+fn snapshots(root: &Path, accept: bool) -> Result<()> {
+    let mut found = Vec::new();
+    pending(&root.join("crates"), &mut found);
+    found.sort();
+    if found.is_empty() {
+        eprintln!("xtask: no changed snapshots");
+        return Ok(());
+    }
+    for p in &found {
+        let name = p.to_string_lossy();
+        let (accepted, diff) = if let Some(stem) = name.strip_suffix(".new.png") {
+            (
+                PathBuf::from(format!("{stem}.png")),
+                Some(PathBuf::from(format!("{stem}.diff.png"))),
+            )
+        } else {
+            (
+                PathBuf::from(name.trim_end_matches(".new").to_owned()),
+                None,
+            )
+        };
+        match &diff {
+            Some(d) if d.exists() => eprintln!(
+                "changed: {} (difference x4: {})",
+                accepted.display(),
+                d.display()
+            ),
+            _ => eprintln!("changed: {}", accepted.display()),
+        }
+        if accept {
+            std::fs::rename(p, &accepted).with_context(|| format!("accepting {}", p.display()))?;
+            if let Some(d) = diff {
+                let _ = std::fs::remove_file(d);
+            }
+        }
+    }
+    if accept {
+        eprintln!("xtask: accepted {} snapshot(s)", found.len());
+    } else {
+        eprintln!(
+            "xtask: {} changed; `cargo xtask snapshots --accept` takes them",
+            found.len()
+        );
+    }
+    Ok(())
 }
 
 /// Mesa's lavapipe: Vulkan on the CPU, deterministic run to run.

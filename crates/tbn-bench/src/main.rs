@@ -34,6 +34,77 @@ pub struct Results {
     pub quick: bool,
     /// One row per (mesh, method, precision, threads).
     pub results: Vec<Row>,
+    /// Frame cost of the renderer's plain and normal-mapped pipelines (null without an
+    /// adapter).
+    #[serde(default)]
+    pub render: Option<RenderBench>,
+}
+
+/// The renderer on the built-in scene: the plain pipeline (interpolated normal) against the
+/// normal-mapped one (the assignment's tangent-space shading), same camera and size.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+pub struct RenderBench {
+    /// The adapter, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)".
+    pub adapter: String,
+    /// Frame size.
+    pub width: u32,
+    /// Frame size.
+    pub height: u32,
+    /// Frames timed after a warm-up.
+    pub frames: u32,
+    /// ms per frame, plain.
+    pub plain_ms: f64,
+    /// ms per frame, normal-mapped.
+    pub normal_mapped_ms: f64,
+    /// normal_mapped_ms / plain_ms.
+    pub ratio: f64,
+}
+
+fn render_bench() -> Option<RenderBench> {
+    use tbn_render::{Camera, RenderOptions, Renderer, UploadOptions, View};
+    let mut r = match Renderer::new_headless() {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("bench: render rows skipped: {e}");
+            return None;
+        }
+    };
+    let gpu = r
+        .upload(&tbn_render::default_scene(), &UploadOptions::default())
+        .ok()?;
+    let camera = Camera::orbit(gpu.bounds, 30f32.to_radians(), 20f32.to_radians(), 2.8);
+    let (w, h, frames) = (512, 512, 60);
+    let target = r.target(w, h);
+    let mut cost = |view| -> Option<f64> {
+        let options = RenderOptions {
+            view,
+            ..Default::default()
+        };
+        r.render(&gpu, &camera, &options, &target);
+        r.read(&target).ok()?;
+        let t = Instant::now();
+        for _ in 0..frames {
+            r.render(&gpu, &camera, &options, &target);
+        }
+        // The read-back waits for every frame.
+        r.read(&target).ok()?;
+        Some(t.elapsed().as_secs_f64() * 1e3 / f64::from(frames))
+    };
+    let plain_ms = cost(View::LitFlat)?;
+    let normal_mapped_ms = cost(View::Lit)?;
+    let adapter = r.adapter_info().map(|a| a.name.clone()).unwrap_or_default();
+    eprintln!(
+        "bench: render {w}x{h} on {adapter}: plain {plain_ms:.2} ms, normal-mapped {normal_mapped_ms:.2} ms"
+    );
+    Some(RenderBench {
+        adapter,
+        width: w,
+        height: h,
+        frames,
+        plain_ms,
+        normal_mapped_ms,
+        ratio: normal_mapped_ms / plain_ms,
+    })
 }
 
 /// The machine, so numbers are compared only with numbers from the same one.
@@ -301,6 +372,7 @@ fn run(quick: bool) -> Result<Results> {
         machine: machine(),
         quick,
         results: rows,
+        render: render_bench(),
     })
 }
 

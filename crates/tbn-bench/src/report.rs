@@ -186,6 +186,14 @@ pub fn table(r: &Results) -> String {
             deg(v.map(|v| v.angle_deg_max)),
         );
     }
+    if let Some(rb) = &r.render {
+        let _ = writeln!(
+            s,
+            "\n**Renderer** (built-in scene, {}×{}, {} frames on {}): plain pipeline {:.2} ms/frame, \
+             normal-mapped {:.2} ms/frame, ratio {:.2}.",
+            rb.width, rb.height, rb.frames, rb.adapter, rb.plain_ms, rb.normal_mapped_ms, rb.ratio
+        );
+    }
     let _ = writeln!(s, "{END}");
     s
 }

@@ -86,6 +86,9 @@ enum Command {
         /// Read normal maps as DirectX (green down).
         #[arg(long)]
         flip_green: bool,
+        /// Rebuild z from x and y (two-channel normal maps).
+        #[arg(long)]
+        two_channel: bool,
         /// Light per fragment in view space instead of the assignment's tangent space.
         #[arg(long)]
         world_space: bool,
@@ -147,6 +150,7 @@ fn main() -> ExitCode {
             method,
             camera,
             flip_green,
+            two_channel,
             world_space,
             lines,
             force,
@@ -159,6 +163,7 @@ fn main() -> ExitCode {
                 method: method.map(MethodArg::method),
                 camera,
                 flip_green,
+                two_channel,
                 world_space,
                 lines,
                 force,

@@ -16,6 +16,7 @@ pub struct Args {
     pub method: Option<TangentMethod>,
     pub camera: String,
     pub flip_green: bool,
+    pub two_channel: bool,
     pub world_space: bool,
     pub lines: Option<usize>,
     pub force: bool,
@@ -110,6 +111,7 @@ pub fn run(args: &Args, out: &mut impl Write) -> anyhow::Result<u8> {
             ShadingSpace::Tangent
         },
         flip_green: args.flip_green,
+        two_channel: args.two_channel,
         lines: args.lines.map(|every| tbn_render::LineOptions {
             every: every.max(1),
             ..Default::default()

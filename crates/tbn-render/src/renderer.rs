@@ -247,11 +247,11 @@ fn uv_matrix(t: Option<TextureTransform>) -> [[f32; 4]; 3] {
         ];
     };
     let (s, c) = t.rotation.sin_cos();
-    // KHR_texture_transform: rotation is counter-clockwise in UV space, applied as
-    // [c s; −s c] on (u, v) (the extension's reference matrix).
+    // The extension's reference GLSL: matrix = translation * rotation * scale with the
+    // column-major rotation mat3(cos, sin, 0, -sin, cos, 0, 0, 0, 1).
     let m = glam::Mat3::from_cols(
-        Vec3::new(c, -s, 0.0),
-        Vec3::new(s, c, 0.0),
+        Vec3::new(c, s, 0.0),
+        Vec3::new(-s, c, 0.0),
         Vec3::new(t.offset.x, t.offset.y, 1.0),
     ) * glam::Mat3::from_diagonal(Vec3::new(t.scale.x, t.scale.y, 1.0));
     [m.x_axis, m.y_axis, m.z_axis].map(|v| [v.x, v.y, v.z, 0.0])
@@ -1276,5 +1276,60 @@ impl Renderer {
         let target = self.target(width, height);
         self.render(scene, camera, options, &target);
         self.read(&target)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn apply(m: [[f32; 4]; 3], uv: Vec2) -> Vec2 {
+        let m = glam::Mat3::from_cols(
+            Vec3::from_slice(&m[0][..3]),
+            Vec3::from_slice(&m[1][..3]),
+            Vec3::from_slice(&m[2][..3]),
+        );
+        (m * uv.extend(1.0)).truncate()
+    }
+
+    #[test]
+    fn texture_transform_follows_the_extension() {
+        let t = |offset: Vec2, rotation: f32, scale: Vec2| {
+            Some(TextureTransform {
+                offset,
+                rotation,
+                scale,
+                tex_coord: None,
+            })
+        };
+        assert_eq!(
+            apply(uv_matrix(None), Vec2::new(0.3, 0.7)),
+            Vec2::new(0.3, 0.7)
+        );
+        // ToyCar's fabric: scale 3.
+        assert_eq!(
+            apply(uv_matrix(t(Vec2::ZERO, 0.0, Vec2::splat(3.0))), Vec2::ONE),
+            Vec2::splat(3.0)
+        );
+        // Rotation by 90°: (1, 0) → (cos, sin) = (0, 1), then the offset.
+        let r = apply(
+            uv_matrix(t(
+                Vec2::new(0.5, 0.0),
+                std::f32::consts::FRAC_PI_2,
+                Vec2::ONE,
+            )),
+            Vec2::X,
+        );
+        assert!((r - Vec2::new(0.5, 1.0)).length() < 1e-6, "{r}");
+        // Scale applies before rotation: (1, 0) scaled by (2, 1) then rotated 90° → (0, 2).
+        let r = apply(
+            uv_matrix(t(
+                Vec2::ZERO,
+                std::f32::consts::FRAC_PI_2,
+                Vec2::new(2.0, 1.0),
+            )),
+            Vec2::X,
+        );
+        assert!((r - Vec2::new(0.0, 2.0)).length() < 1e-6, "{r}");
     }
 }

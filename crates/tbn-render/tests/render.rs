@@ -373,6 +373,13 @@ fn default_scene_in_every_view_matches_goldens() {
         if over > 0.005 {
             let new = path.with_extension("new.png");
             img.save(&new).unwrap();
+            // The difference, ×4, for `cargo xtask snapshots` to show.
+            let d = RgbaImage::from_fn(img.width(), img.height(), |x, y| {
+                let (p, q) = (img.get_pixel(x, y).0, golden.get_pixel(x, y).0);
+                let c = |i: usize| p[i].abs_diff(q[i]).saturating_mul(4);
+                Rgba([c(0), c(1), c(2), 255])
+            });
+            d.save(path.with_extension("diff.png")).unwrap();
             failures.push(format!(
                 "{} (max {max}, {:.2} % over; wrote {})",
                 view.name(),
@@ -643,4 +650,75 @@ fn normal_mapped_quads_match_their_geometry() {
             mean(&bad)
         );
     }
+}
+
+#[test]
+fn two_channel_maps_rebuild_z() {
+    // A map whose blue channel is empty renders, with --two-channel, like the full map.
+    let mut r = renderer();
+    let n = Vec3::new(0.3, -0.2, 0.933);
+    let full = render(
+        &mut r,
+        &quad_scene(Some(n), false),
+        UploadOptions::default(),
+        RenderOptions::default(),
+        oblique,
+        64,
+    );
+    // Same x and y (a unit vector, so quad_scene keeps them), z pointing the wrong way: only
+    // the reconstruction can bring it back.
+    let n = n.normalize();
+    let two = quad_scene(Some(Vec3::new(n.x, n.y, -n.z)), false);
+    let rebuilt = render(
+        &mut r,
+        &two,
+        UploadOptions::default(),
+        RenderOptions {
+            two_channel: true,
+            ..Default::default()
+        },
+        oblique,
+        64,
+    );
+    let raw = render(
+        &mut r,
+        &two,
+        UploadOptions::default(),
+        RenderOptions::default(),
+        oblique,
+        64,
+    );
+    assert!(diff(&full, &raw, 0).0 > 20, "the map's own z must differ");
+    let (max, _, _) = diff(&full, &rebuilt, 0);
+    assert!(max <= 2, "max {max}");
+}
+
+#[test]
+fn normals_use_the_normal_matrix_under_non_uniform_scale() {
+    // A sphere placed with scale (1, 2.5, 1) renders like the same sphere with its
+    // positions scaled and its normals transformed by the inverse transpose on the CPU.
+    let mut r = renderer();
+    let sphere = tbn_core::analytic::sphere(32, 16, 0.5).primitive;
+    let scale = glam::Mat4::from_scale(Vec3::new(1.0, 2.5, 1.0));
+    let mut placed = Scene::from_primitive(sphere.clone());
+    placed.instances[0].transform = scale;
+    let mut baked_prim = sphere;
+    let nm = scale.inverse().transpose();
+    for p in &mut baked_prim.positions {
+        *p = scale.transform_point3(*p);
+    }
+    for n in &mut baked_prim.normals {
+        *n = nm.transform_vector3(*n).normalize();
+    }
+    let baked = Scene::from_primitive(baked_prim);
+    let cam = |b: Bounds| Camera::orbit(b, 40f32.to_radians(), 25f32.to_radians(), 2.5);
+    let opts = RenderOptions {
+        view: View::LitFlat,
+        ..Default::default()
+    };
+    let a = render(&mut r, &placed, UploadOptions::default(), opts, cam, 96);
+    let b = render(&mut r, &baked, UploadOptions::default(), opts, cam, 96);
+    let (max, mean, _) = diff(&a, &b, 1);
+    eprintln!("placed vs baked: max {max}, mean {mean:.4}");
+    assert!(max <= 2, "max {max}");
 }
