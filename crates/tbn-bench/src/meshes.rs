@@ -1,7 +1,5 @@
 //! The benchmark meshes.
 
-use std::path::PathBuf;
-
 use glam::Vec4;
 use tbn_core::Primitive;
 use tbn_core::analytic::{self, AnalyticMesh};
@@ -54,14 +52,7 @@ pub fn degenerate(triangles: usize) -> BenchMesh {
 
 /// ToyCar's three primitives merged into one (UV set 0), when the shared assets exist.
 pub fn toycar() -> Option<BenchMesh> {
-    let dir = std::env::var_os("TBN_ASSETS")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(concat!(
-                env!("CARGO_MANIFEST_DIR"),
-                "/../../../shared/assets"
-            ))
-        });
+    let dir = tbn_core::shared_assets::dir().ok()?;
     let scene = tbn_core::loaders::load(&dir.join("ToyCar/glTF/ToyCar.gltf")).ok()?;
     let mut merged = Primitive {
         uv_sets: vec![Vec::new()],

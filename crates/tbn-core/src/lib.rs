@@ -23,6 +23,7 @@ pub mod loaders;
 pub mod mesh;
 pub mod normals;
 pub mod policy;
+pub mod shared_assets;
 pub mod tangents;
 
 pub use error::{LoadError, MeshError, TangentError, TextureError};

@@ -17,23 +17,14 @@ fn stdout(o: &Output) -> String {
 }
 
 fn assets() -> Option<PathBuf> {
-    let dir = std::env::var_os("TBN_ASSETS")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(concat!(
-                env!("CARGO_MANIFEST_DIR"),
-                "/../../../shared/assets"
-            ))
-        });
-    if dir.is_dir() {
-        Some(dir)
-    } else {
-        eprintln!(
-            "skipping: shared assets not found at {} (set TBN_ASSETS)",
-            dir.display()
-        );
-        None
-    }
+    tbn_core::shared_assets::dir()
+        .map_err(|d| {
+            eprintln!(
+                "skipping: shared assets not found at {} (set TBN_ASSETS)",
+                d.display()
+            )
+        })
+        .ok()
 }
 
 /// A scratch folder for hand-made input files.

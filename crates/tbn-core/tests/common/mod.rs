@@ -233,23 +233,14 @@ pub fn random_mesh(rng: &mut Rng, adversarial: bool) -> Primitive {
 /// The shared assets folder (`$TBN_ASSETS`, else `../shared/assets` from the repository
 /// root), or `None` after printing a notice when it is absent.
 pub fn assets() -> Option<PathBuf> {
-    let dir = std::env::var_os("TBN_ASSETS")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(concat!(
-                env!("CARGO_MANIFEST_DIR"),
-                "/../../../shared/assets"
-            ))
-        });
-    if dir.is_dir() {
-        Some(dir)
-    } else {
-        eprintln!(
-            "skipping: shared assets not found at {} (set TBN_ASSETS)",
-            dir.display()
-        );
-        None
-    }
+    tbn_core::shared_assets::dir()
+        .map_err(|d| {
+            eprintln!(
+                "skipping: shared assets not found at {} (set TBN_ASSETS)",
+                d.display()
+            )
+        })
+        .ok()
 }
 
 /// Two unit quads facing +Z sharing the edge x = 1; the right one mirrors u (u runs 1 → 0

@@ -1,0 +1,19 @@
+//! Where the project's shared third-party test assets live: `$TBN_ASSETS`, else
+//! `../shared/assets` beside the repository root. Used by the tests and the benchmark of
+//! every crate; meaningful only in a checkout of the repository.
+
+use std::path::PathBuf;
+
+/// The assets folder, or `Err(path looked at)` when it is absent (callers skip with a
+/// notice naming it).
+pub fn dir() -> Result<PathBuf, PathBuf> {
+    let dir = std::env::var_os("TBN_ASSETS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            PathBuf::from(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/../../../shared/assets"
+            ))
+        });
+    if dir.is_dir() { Ok(dir) } else { Err(dir) }
+}
