@@ -266,6 +266,7 @@ fn prepare_gpu() -> Result<()> {
             bail!("installing mesa-vulkan-drivers failed; see the apt output above");
         }
     }
+    ensure_xvfb();
     eprintln!("xtask: image tests pinned to lavapipe ({LAVAPIPE_ICD}, WGPU_BACKEND=vulkan)");
     // `std::env::set_var` is unsafe in edition 2024, so the variables go on each command.
     GPU_ENV.with(|e| {
@@ -283,4 +284,37 @@ fn prepare_gpu() -> Result<()> {
 thread_local! {
     static GPU_ENV: std::cell::RefCell<Vec<(&'static str, &'static str)>> =
         const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// The inspector's screenshot test runs the window under Xvfb; installs it (as root, with
+/// apt) when missing. Without it that one test skips with a notice.
+fn ensure_xvfb() {
+    if Path::new("/usr/bin/xvfb-run").exists() {
+        return;
+    }
+    let root = Command::new("id")
+        .arg("-u")
+        .output()
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim() == "0")
+        .unwrap_or(false);
+    if !root || !Path::new("/usr/bin/apt-get").exists() {
+        eprintln!(
+            "xtask: no xvfb-run: the inspector screenshot test will skip (apt-get install xvfb xauth)"
+        );
+        return;
+    }
+    eprintln!("xtask: installing xvfb xauth");
+    let ok = Command::new("apt-get")
+        .args(["install", "-y", "-q", "xvfb", "xauth"])
+        .env("DEBIAN_FRONTEND", "noninteractive")
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(false);
+    if !ok {
+        let _ = Command::new("apt-get").args(["update", "-q"]).status();
+        let _ = Command::new("apt-get")
+            .args(["install", "-y", "-q", "xvfb", "xauth"])
+            .env("DEBIAN_FRONTEND", "noninteractive")
+            .status();
+    }
 }

@@ -3,6 +3,7 @@
 //! Exit codes: 0 clean, 1 findings, 2 error.
 
 mod check;
+mod gui;
 mod render;
 mod tangents;
 
@@ -16,11 +17,21 @@ use clap::{Parser, Subcommand, ValueEnum};
     name = "tbn",
     version,
     about = "Tangent frames and normal maps: find out why a normal map looks wrong",
-    long_about = None
+    long_about = "Without a subcommand, opens the interactive inspector on FILE (or on the \
+                  built-in scene).",
+    args_conflicts_with_subcommands = true
 )]
 struct Cli {
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
+    /// A glTF (.gltf, .glb) or OBJ file to open in the inspector.
+    file: Option<PathBuf>,
+    /// Render the inspector's window for a few frames, save it to this PNG and exit.
+    #[arg(long, value_name = "PNG")]
+    screenshot: Option<PathBuf>,
+    /// Window size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x800")]
+    size: String,
 }
 
 #[derive(Subcommand)]
@@ -133,7 +144,23 @@ impl MethodArg {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let mut out = std::io::stdout().lock();
-    let result = match cli.command {
+    let Some(command) = cli.command else {
+        let result = render::parse_size(&cli.size).and_then(|size| {
+            gui::run(gui::Launch {
+                file: cli.file,
+                screenshot: cli.screenshot,
+                size,
+            })
+        });
+        return match result {
+            Ok(code) => ExitCode::from(code),
+            Err(e) => {
+                eprintln!("tbn: {e:#}");
+                ExitCode::from(2)
+            }
+        };
+    };
+    let result = match command {
         Command::Check { files, json } => check::run(&files, json, &mut out),
         Command::Tangents {
             file,

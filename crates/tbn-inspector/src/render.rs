@@ -22,7 +22,7 @@ pub struct Args {
     pub force: bool,
 }
 
-fn parse_size(s: &str) -> anyhow::Result<(u32, u32)> {
+pub fn parse_size(s: &str) -> anyhow::Result<(u32, u32)> {
     let (w, h) = s
         .split_once(['x', 'X'])
         .with_context(|| format!("--size {s}: expected WIDTHxHEIGHT"))?;

@@ -266,3 +266,59 @@ fn render_every_view_of_a_shared_asset() {
         assert_eq!(image_size(&png), (64, 64));
     }
 }
+
+/// `tbn --screenshot` under Xvfb: the window opens, renders the built-in scene and a
+/// shared asset, and the saved PNG is not blank. Needs `xvfb-run` (`cargo xtask test`
+/// installs it); skipped with a notice without it.
+#[test]
+fn screenshot_under_xvfb_is_not_blank() {
+    if !Path::new("/usr/bin/xvfb-run").exists() {
+        eprintln!("skipping: xvfb-run not found (apt-get install xvfb xauth)");
+        return;
+    }
+    let dir = scratch("screenshot");
+    let mut cases = vec![("builtin.png", None)];
+    let asset = assets().map(|a| a.join("NormalTangentTest/glTF-Binary/NormalTangentTest.glb"));
+    if let Some(a) = &asset {
+        cases.push(("asset.png", Some(a.clone())));
+    }
+    for (name, file) in cases {
+        let out = dir.join(name);
+        let _ = std::fs::remove_file(&out);
+        let mut cmd = Command::new("xvfb-run");
+        cmd.args(["-a", "-s", "-screen 0 1024x768x24"])
+            .arg(env!("CARGO_BIN_EXE_tbn"))
+            .args(["--size", "640x400", "--screenshot"])
+            .arg(&out)
+            .env_remove("WAYLAND_DISPLAY")
+            .env_remove("WAYLAND_SOCKET");
+        if let Some(f) = &file {
+            cmd.arg(f);
+        }
+        let o = cmd.output().expect("xvfb-run runs");
+        assert!(
+            o.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let img = image::open(&out).expect("a PNG").to_rgba8();
+        assert!(
+            img.width() >= 600 && img.height() >= 380,
+            "{name}: {}x{}",
+            img.width(),
+            img.height()
+        );
+        // Not blank: the 3D view (right of the panel) holds many distinct colours.
+        let mut colours = std::collections::HashSet::new();
+        for (x, y, p) in img.enumerate_pixels() {
+            if x > img.width() / 2 && y % 4 == 0 && x % 4 == 0 {
+                colours.insert(p.0);
+            }
+        }
+        assert!(
+            colours.len() > 50,
+            "{name}: only {} colours in the 3D view",
+            colours.len()
+        );
+    }
+}

@@ -397,6 +397,19 @@ pub struct RenderTarget {
     pub height: u32,
 }
 
+impl RenderTarget {
+    /// A view of the colour target that reads the stored sRGB-encoded bytes as they are
+    /// (`Rgba8Unorm`), for compositors such as egui that expect gamma-encoded texels;
+    /// sampling the `Rgba8UnormSrgb` texture itself would decode them to linear and darken
+    /// the picture.
+    pub fn display_view(&self) -> wgpu::TextureView {
+        self.color.create_view(&wgpu::TextureViewDescriptor {
+            format: Some(wgpu::TextureFormat::Rgba8Unorm),
+            ..Default::default()
+        })
+    }
+}
+
 #[derive(Clone, Copy, PartialEq, Eq, Hash)]
 enum Vertex {
     Plain,
@@ -997,7 +1010,7 @@ impl Renderer {
 
     /// A colour + depth target of the given size.
     pub fn target(&self, width: u32, height: u32) -> RenderTarget {
-        let make = |format, usage, label| {
+        let make = |format, usage, label, view_formats: &[wgpu::TextureFormat]| {
             self.device.create_texture(&wgpu::TextureDescriptor {
                 label: Some(label),
                 size: wgpu::Extent3d {
@@ -1010,7 +1023,7 @@ impl Renderer {
                 dimension: wgpu::TextureDimension::D2,
                 format,
                 usage,
-                view_formats: &[],
+                view_formats,
             })
         };
         RenderTarget {
@@ -1020,11 +1033,13 @@ impl Renderer {
                     | wgpu::TextureUsages::COPY_SRC
                     | wgpu::TextureUsages::TEXTURE_BINDING,
                 "colour",
+                &[wgpu::TextureFormat::Rgba8Unorm],
             ),
             depth: make(
                 DEPTH_FORMAT,
                 wgpu::TextureUsages::RENDER_ATTACHMENT,
                 "depth",
+                &[],
             ),
             width: width.max(1),
             height: height.max(1),
