@@ -1,10 +1,11 @@
 //! The interactive inspector (first slice): eframe with the wgpu renderer; the 3D view is
 //! drawn by `tbn-render` into its own target on egui's device and shown as an egui image.
 //!
-//! What it has: the renderer's views (the with/without comparison included), an orbit camera
-//! (drag to orbit, scroll to zoom), T/B/N lines with per-axis toggles, length and density,
-//! green flip, and the `tbn check` findings of the loaded asset. `--screenshot` renders a few
-//! frames, saves the window and exits.
+//! What it has: the renderer's views, with the comparison as a draggable split line (left
+//! without, right with normal mapping), an orbit camera (drag to orbit, scroll to zoom),
+//! T/B/N lines with per-axis toggles, length and density, green flip, vertex picking with
+//! the frame's details, drag-and-drop of files, and the `tbn check` findings of the loaded
+//! asset. `--screenshot` renders a few frames, saves the window and exits.
 
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
@@ -24,13 +25,29 @@ pub struct Launch {
     pub screenshot: Option<PathBuf>,
     /// Window size.
     pub size: (u32, u32),
+    /// The first view.
+    pub view: View,
+    /// Start with T/B/N lines for every n-th vertex.
+    pub lines: Option<usize>,
 }
 
 struct Viewport {
     renderer: Renderer,
     gpu: GpuScene,
     target: Option<(RenderTarget, egui::TextureId)>,
-    uploaded_for: (View, bool),
+    /// The "without normal mapping" half of the live comparison.
+    flat: Option<(RenderTarget, egui::TextureId)>,
+    /// What the current upload was made for (view, tangents everywhere); `None` forces a
+    /// new upload.
+    uploaded_for: Option<(View, bool)>,
+}
+
+/// What a click on the 3D view found.
+struct Pick {
+    mesh: usize,
+    primitive: usize,
+    triangle: usize,
+    vertex: u32,
 }
 
 struct Inspector {
@@ -49,9 +66,173 @@ struct Inspector {
     screenshot: Option<PathBuf>,
     frames: u32,
     saved: Arc<Mutex<Option<Result<(), String>>>>,
+    /// Position of the comparison's split line, 0..1 from the left.
+    split: f32,
+    dragging_split: bool,
+    pick: Option<Pick>,
+}
+
+/// Möller–Trumbore: distance along the ray to the triangle, if it is hit in front.
+fn hit(origin: glam::Vec3, dir: glam::Vec3, p: [glam::Vec3; 3]) -> Option<f32> {
+    let e1 = p[1] - p[0];
+    let e2 = p[2] - p[0];
+    let h = dir.cross(e2);
+    let a = e1.dot(h);
+    if a.abs() < 1e-12 {
+        return None;
+    }
+    let f = 1.0 / a;
+    let s = origin - p[0];
+    let u = f * s.dot(h);
+    if !(0.0..=1.0).contains(&u) {
+        return None;
+    }
+    let q = s.cross(e1);
+    let v = f * dir.dot(q);
+    if v < 0.0 || u + v > 1.0 {
+        return None;
+    }
+    let t = f * e2.dot(q);
+    (t > 0.0).then_some(t)
 }
 
 impl Inspector {
+    /// The nearest triangle under the ray, and its corner closest to the hit point.
+    fn pick_at(&self, origin: glam::Vec3, dir: glam::Vec3) -> Option<Pick> {
+        let mut best: Option<(f32, Pick)> = None;
+        for inst in &self.scene.instances {
+            let Some(mesh) = self.scene.meshes.get(inst.mesh) else {
+                continue;
+            };
+            for mp in &mesh.primitives {
+                let prim = &mp.primitive;
+                for (t, tri) in prim.indices.chunks_exact(3).enumerate() {
+                    let p = [0, 1, 2].map(|k| {
+                        inst.transform
+                            .transform_point3(prim.positions[tri[k] as usize])
+                    });
+                    if let Some(d) = hit(origin, dir, p)
+                        && best.as_ref().is_none_or(|(bd, _)| d < *bd)
+                    {
+                        let at = origin + dir * d;
+                        let k = (0..3)
+                            .min_by(|&a, &b| (p[a] - at).length().total_cmp(&(p[b] - at).length()))
+                            .unwrap_or(0);
+                        best = Some((
+                            d,
+                            Pick {
+                                mesh: inst.mesh,
+                                primitive: mp.index,
+                                triangle: t,
+                                vertex: tri[k],
+                            },
+                        ));
+                    }
+                }
+            }
+        }
+        best.map(|(_, p)| p)
+    }
+
+    /// The panel of the picked vertex: its attributes, its frame with the policy's method
+    /// and with the MikkTSpace reference, and whether its corners disagree.
+    fn pick_panel(&self, ui: &mut egui::Ui) {
+        let Some(pick) = &self.pick else {
+            ui.label("Click the model to pick a vertex.");
+            return;
+        };
+        let Some(mp) = self
+            .scene
+            .meshes
+            .get(pick.mesh)
+            .and_then(|m| m.primitives.iter().find(|p| p.index == pick.primitive))
+        else {
+            return;
+        };
+        let prim = &mp.primitive;
+        let v = pick.vertex as usize;
+        ui.strong(format!(
+            "mesh {} primitive {} triangle {} vertex {v}",
+            pick.mesh, pick.primitive, pick.triangle
+        ));
+        let f3 = |x: glam::Vec3| format!("({:.4}, {:.4}, {:.4})", x.x, x.y, x.z);
+        ui.label(format!("position {}", f3(prim.positions[v])));
+        ui.label(format!("normal {}", f3(prim.normals[v])));
+        if let Some(uv) = prim.uvs(0) {
+            ui.label(format!("uv ({:.4}, {:.4})", uv[v].x, uv[v].y));
+        }
+        if let Some(t) = &prim.tangents {
+            let t = t[v];
+            ui.label(format!("stored T {} w {:+}", f3(t.truncate()), t.w));
+        }
+        let options = tbn_core::TangentOptions::new(tbn_core::TangentMethod::MikkTSpaceReference);
+        match tbn_core::generate(prim, &options) {
+            Ok(f) => {
+                let corners: Vec<glam::Vec4> = prim
+                    .indices
+                    .iter()
+                    .enumerate()
+                    .filter(|&(_, &i)| i as usize == v)
+                    .map(|(c, _)| f.corner(c))
+                    .collect();
+                let t = f.per_original_vertex()[v];
+                let b = prim.normals[v].cross(t.truncate()) * t.w;
+                ui.label(format!("MikkTSpace T {} w {:+}", f3(t.truncate()), t.w));
+                ui.label(format!("MikkTSpace B {}", f3(b)));
+                let distinct = {
+                    let mut d: Vec<[u32; 4]> = corners
+                        .iter()
+                        .map(|c| c.to_array().map(f32::to_bits))
+                        .collect();
+                    d.sort_unstable();
+                    d.dedup();
+                    d.len()
+                };
+                ui.label(format!(
+                    "{} corners, {} distinct frames{}",
+                    corners.len(),
+                    distinct,
+                    if distinct > 1 {
+                        " — the vertex is split"
+                    } else {
+                        ""
+                    }
+                ));
+                if let Some(stored) = &prim.tangents {
+                    let a = tbn_core::diagnostics::angle_deg(stored[v].truncate(), t.truncate());
+                    ui.label(format!(
+                        "stored vs MikkTSpace: {a:.4}°, w {}",
+                        if stored[v].w == t.w {
+                            "agrees"
+                        } else {
+                            "DIFFERS"
+                        }
+                    ));
+                }
+            }
+            Err(e) => {
+                ui.label(format!("no MikkTSpace frame: {e}"));
+            }
+        }
+    }
+
+    /// Replaces the scene by a dropped file.
+    fn open(&mut self, path: &std::path::Path) {
+        match tbn_core::loaders::load(path) {
+            Ok(scene) => {
+                self.diagnostics = tbn_core::diagnostics::examine_scene(&scene);
+                self.scene = scene;
+                self.title = path.display().to_string();
+                self.pick = None;
+                self.error = None;
+                if let Some(vp) = &mut self.viewport {
+                    vp.uploaded_for = None;
+                }
+            }
+            Err(e) => self.error = Some(e.to_string()),
+        }
+    }
+
     fn needs_tangents(&self) -> bool {
         self.view.needs_tangents() || self.lines_on
     }
@@ -60,7 +241,7 @@ impl Inspector {
     fn ensure_upload(&mut self) {
         let key = (self.view, self.needs_tangents());
         let Some(vp) = &mut self.viewport else { return };
-        if vp.uploaded_for == key {
+        if vp.uploaded_for == Some(key) {
             return;
         }
         let upload = UploadOptions {
@@ -73,7 +254,7 @@ impl Inspector {
         match vp.renderer.upload(&self.scene, &upload) {
             Ok(gpu) => {
                 vp.gpu = gpu;
-                vp.uploaded_for = key;
+                vp.uploaded_for = Some(key);
             }
             Err(e) => self.error = Some(e.to_string()),
         }
@@ -104,7 +285,15 @@ impl Inspector {
             ui.checkbox(&mut self.lines.handedness, "colour by handedness");
         });
         ui.separator();
-        ui.label("Drag to orbit, scroll to zoom.");
+        ui.label(
+            "Drag to orbit, scroll to zoom, click to pick; drop a .gltf/.glb/.obj to open it.",
+        );
+        if self.view == View::Compare {
+            ui.label("Drag the split line: left without, right with normal mapping.");
+        }
+        ui.separator();
+        ui.heading("Picked vertex");
+        self.pick_panel(ui);
         ui.separator();
         ui.heading("Diagnostics");
         egui::ScrollArea::vertical().show(ui, |ui| {
@@ -179,24 +368,102 @@ impl Inspector {
             };
             vp.target = Some((target, id));
         }
+        let live_compare = self.view == View::Compare;
+        if live_compare
+            && vp
+                .flat
+                .as_ref()
+                .is_none_or(|(t, _)| t.width != w || t.height != h)
+        {
+            let target = vp.renderer.target(w, h);
+            let view = target.display_view();
+            let mut egui_renderer = state.renderer.write();
+            let id = match vp.flat.take() {
+                Some((_, id)) => {
+                    egui_renderer.update_egui_texture_from_wgpu_texture(
+                        &state.device,
+                        &view,
+                        eframe::wgpu::FilterMode::Linear,
+                        id,
+                    );
+                    id
+                }
+                None => egui_renderer.register_native_texture(
+                    &state.device,
+                    &view,
+                    eframe::wgpu::FilterMode::Linear,
+                ),
+            };
+            vp.flat = Some((target, id));
+        }
         let camera = Camera::orbit(vp.gpu.bounds, self.yaw, self.pitch, self.distance);
         let options = RenderOptions {
-            view: self.view,
+            // The live comparison renders both halves full size and splits them on screen.
+            view: if live_compare { View::Lit } else { self.view },
             flip_green: self.flip_green,
             lines: self.lines_on.then_some(self.lines),
             diff_max_deg: vp.gpu.max_diff_deg.clamp(0.01, 180.0),
             ..Default::default()
         };
-        if let Some((target, id)) = &vp.target {
-            vp.renderer.render(&vp.gpu, &camera, &options, target);
-            let response =
-                ui.add(egui::Image::new((*id, size)).sense(egui::Sense::click_and_drag()));
-            let d = response.drag_delta();
+        let Some((target, id)) = &vp.target else {
+            return;
+        };
+        vp.renderer.render(&vp.gpu, &camera, &options, target);
+        let response = ui.add(egui::Image::new((*id, size)).sense(egui::Sense::click_and_drag()));
+        let rect = response.rect;
+        if live_compare && let Some((flat, flat_id)) = &vp.flat {
+            let flat_options = RenderOptions {
+                view: View::LitFlat,
+                ..options
+            };
+            vp.renderer.render(&vp.gpu, &camera, &flat_options, flat);
+            let x = rect.left() + rect.width() * self.split;
+            let left = egui::Rect::from_min_max(rect.min, egui::pos2(x, rect.max.y));
+            ui.painter().image(
+                *flat_id,
+                left,
+                egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(self.split, 1.0)),
+                egui::Color32::WHITE,
+            );
+            ui.painter().line_segment(
+                [egui::pos2(x, rect.top()), egui::pos2(x, rect.bottom())],
+                egui::Stroke::new(2.0, egui::Color32::from_rgb(240, 240, 240)),
+            );
+        }
+        // Dragging near the split line moves it; elsewhere it orbits.
+        if response.drag_started()
+            && live_compare
+            && let Some(p) = response.interact_pointer_pos()
+        {
+            self.dragging_split = (p.x - (rect.left() + rect.width() * self.split)).abs() < 8.0;
+        }
+        if response.drag_stopped() {
+            self.dragging_split = false;
+        }
+        let d = response.drag_delta();
+        if self.dragging_split {
+            self.split = (self.split + d.x / rect.width().max(1.0)).clamp(0.0, 1.0);
+        } else {
             self.yaw -= d.x * 0.01;
             self.pitch = (self.pitch + d.y * 0.01).clamp(-1.5, 1.5);
-            if response.hovered() {
-                let scroll = ui.input(|i| i.smooth_scroll_delta.y);
-                self.distance = (self.distance * (1.0 - scroll * 0.002)).clamp(1.05, 50.0);
+        }
+        if response.hovered() {
+            let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+            self.distance = (self.distance * (1.0 - scroll * 0.002)).clamp(1.05, 50.0);
+        }
+        if response.clicked()
+            && let Some(p) = response.interact_pointer_pos()
+        {
+            let ndc = glam::Vec2::new(
+                (p.x - rect.left()) / rect.width() * 2.0 - 1.0,
+                1.0 - (p.y - rect.top()) / rect.height() * 2.0,
+            );
+            let inv = (camera.projection(rect.width() / rect.height().max(1.0)) * camera.view())
+                .inverse();
+            let near = inv.project_point3(ndc.extend(0.0));
+            let far = inv.project_point3(ndc.extend(1.0));
+            if let Some(dir) = (far - near).try_normalize() {
+                self.pick = self.pick_at(near, dir);
             }
         }
     }
@@ -204,6 +471,17 @@ impl Inspector {
 
 impl eframe::App for Inspector {
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        let dropped: Vec<PathBuf> = ui.input(|i| {
+            i.raw
+                .dropped_files
+                .iter()
+                .map(|f| f.path().to_path_buf())
+                .filter(|p| !p.as_os_str().is_empty())
+                .collect()
+        });
+        if let Some(path) = dropped.first() {
+            self.open(path);
+        }
         egui::Panel::left("controls")
             .default_size(300.0)
             .show(ui, |ui| self.controls(ui));
@@ -248,6 +526,7 @@ pub fn run(launch: Launch) -> anyhow::Result<u8> {
     let saved = Arc::new(Mutex::new(None));
     let app_saved = saved.clone();
     let screenshot = launch.screenshot.clone();
+    let (view, lines) = (launch.view, launch.lines);
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_inner_size([launch.size.0 as f32, launch.size.1 as f32])
@@ -269,7 +548,8 @@ pub fn run(launch: Launch) -> anyhow::Result<u8> {
                         renderer,
                         gpu,
                         target: None,
-                        uploaded_for: (View::Lit, false),
+                        flat: None,
+                        uploaded_for: Some((View::Lit, false)),
                     })
             });
             let error = viewport
@@ -281,16 +561,22 @@ pub fn run(launch: Launch) -> anyhow::Result<u8> {
                 diagnostics,
                 viewport,
                 error,
-                view: View::Lit,
+                view,
                 yaw: 30f32.to_radians(),
                 pitch: 20f32.to_radians(),
                 distance: 2.8,
                 flip_green: false,
-                lines_on: false,
-                lines: LineOptions::default(),
+                lines_on: lines.is_some(),
+                lines: LineOptions {
+                    every: lines.unwrap_or(1).max(1),
+                    ..Default::default()
+                },
                 screenshot,
                 frames: 0,
                 saved: app_saved,
+                split: 0.5,
+                dragging_split: false,
+                pick: None,
             }))
         }),
     )
@@ -303,4 +589,21 @@ pub fn run(launch: Launch) -> anyhow::Result<u8> {
         }
     }
     Ok(0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::hit;
+    use glam::Vec3;
+
+    #[test]
+    fn ray_triangle_hits() {
+        let tri = [Vec3::ZERO, Vec3::X, Vec3::Y];
+        // Straight down onto the triangle from z = 2: distance 2.
+        assert_eq!(hit(Vec3::new(0.25, 0.25, 2.0), -Vec3::Z, tri), Some(2.0));
+        // Outside the triangle, behind the origin, and parallel: no hit.
+        assert_eq!(hit(Vec3::new(0.9, 0.9, 2.0), -Vec3::Z, tri), None);
+        assert_eq!(hit(Vec3::new(0.25, 0.25, 2.0), Vec3::Z, tri), None);
+        assert_eq!(hit(Vec3::new(0.25, 0.25, 2.0), Vec3::X, tri), None);
+    }
 }

@@ -32,6 +32,12 @@ struct Cli {
     /// Window size, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x800")]
     size: String,
+    /// The inspector's first view (lit, compare, tangent, … as for `tbn render`).
+    #[arg(long, default_value = "lit")]
+    view: String,
+    /// Start with T/B/N lines on, for every N-th vertex.
+    #[arg(long, value_name = "N")]
+    lines: Option<usize>,
 }
 
 #[derive(Subcommand)]
@@ -146,10 +152,19 @@ fn main() -> ExitCode {
     let mut out = std::io::stdout().lock();
     let Some(command) = cli.command else {
         let result = render::parse_size(&cli.size).and_then(|size| {
+            let view = tbn_render::View::from_name(&cli.view).ok_or_else(|| {
+                anyhow::anyhow!(
+                    "--view {}: expected one of {}",
+                    cli.view,
+                    tbn_render::View::ALL.map(tbn_render::View::name).join(", ")
+                )
+            })?;
             gui::run(gui::Launch {
                 file: cli.file,
                 screenshot: cli.screenshot,
                 size,
+                view,
+                lines: cli.lines,
             })
         });
         return match result {
