@@ -29,6 +29,8 @@ pub struct Launch {
     pub view: View,
     /// Start with T/B/N lines for every n-th vertex.
     pub lines: Option<usize>,
+    /// Time this many frames, print ms per frame and exit.
+    pub bench_frames: Option<u32>,
 }
 
 struct Viewport {
@@ -70,6 +72,9 @@ struct Inspector {
     split: f32,
     dragging_split: bool,
     pick: Option<Pick>,
+    /// (frames to time, frames seen, start of timing).
+    bench: Option<(u32, u32, Option<std::time::Instant>)>,
+    bench_result: Arc<Mutex<Option<f64>>>,
 }
 
 /// Möller–Trumbore: distance along the ray to the triangle, if it is hit in front.
@@ -486,6 +491,23 @@ impl eframe::App for Inspector {
             .default_size(300.0)
             .show(ui, |ui| self.controls(ui));
         egui::CentralPanel::default().show(ui, |ui| self.view_3d(ui, frame));
+        if let Some((n, seen, start)) = &mut self.bench {
+            *seen += 1;
+            // Three warm-up frames (pipeline compilation, uploads), then n timed ones.
+            if *seen == 3 {
+                *start = Some(std::time::Instant::now());
+            }
+            if let Some(t0) = start
+                && *seen >= 3 + *n
+            {
+                let ms = t0.elapsed().as_secs_f64() * 1e3 / f64::from(*n);
+                if let Ok(mut r) = self.bench_result.lock() {
+                    *r = Some(ms);
+                }
+                ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
+            }
+            ui.ctx().request_repaint();
+        }
         if let Some(path) = self.screenshot.clone() {
             self.frames += 1;
             let ctx = ui.ctx().clone();
@@ -527,6 +549,9 @@ pub fn run(launch: Launch) -> anyhow::Result<u8> {
     let app_saved = saved.clone();
     let screenshot = launch.screenshot.clone();
     let (view, lines) = (launch.view, launch.lines);
+    let bench_result = Arc::new(Mutex::new(None));
+    let app_bench_result = bench_result.clone();
+    let bench = launch.bench_frames.map(|n| (n.max(1), 0, None));
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_inner_size([launch.size.0 as f32, launch.size.1 as f32])
@@ -577,10 +602,27 @@ pub fn run(launch: Launch) -> anyhow::Result<u8> {
                 split: 0.5,
                 dragging_split: false,
                 pick: None,
+                bench,
+                bench_result: app_bench_result,
             }))
         }),
     )
     .map_err(|e| anyhow::anyhow!("cannot open the window: {e}"))?;
+    if let Some(n) = launch.bench_frames {
+        let ms = bench_result
+            .lock()
+            .ok()
+            .and_then(|r| *r)
+            .ok_or_else(|| anyhow::anyhow!("the window closed before {n} frames were timed"))?;
+        use std::io::Write;
+        writeln!(
+            std::io::stdout(),
+            "{n} frames at {}x{}: {ms:.2} ms/frame ({:.1} frames/s)",
+            launch.size.0,
+            launch.size.1,
+            1e3 / ms
+        )?;
+    }
     if launch.screenshot.is_some() {
         match saved.lock().ok().and_then(|mut s| s.take()) {
             Some(Ok(())) => {}

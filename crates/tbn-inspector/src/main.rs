@@ -38,6 +38,9 @@ struct Cli {
     /// Start with T/B/N lines on, for every N-th vertex.
     #[arg(long, value_name = "N")]
     lines: Option<usize>,
+    /// Render N frames as fast as possible, print the time per frame and exit.
+    #[arg(long, value_name = "N")]
+    bench_frames: Option<u32>,
 }
 
 #[derive(Subcommand)]
@@ -165,6 +168,7 @@ fn main() -> ExitCode {
                 size,
                 view,
                 lines: cli.lines,
+                bench_frames: cli.bench_frames,
             })
         });
         return match result {
