@@ -376,6 +376,8 @@ struct GpuPrimitive {
 
 /// A scene on the GPU, made by [`Renderer::upload`].
 pub struct GpuScene {
+    /// Distinguishes uploads, for the renderer's caches.
+    id: u64,
     primitives: Vec<GpuPrimitive>,
     camera: wgpu::Buffer,
     /// Bounds of the placed geometry (world space).
@@ -441,6 +443,23 @@ pub struct Renderer {
     mesh_shader: wgpu::ShaderModule,
     pipelines: HashMap<(Vertex, Fragment), wgpu::RenderPipeline>,
     errors: Arc<Mutex<Vec<String>>>,
+    uploads: u64,
+    /// Line vertex buffers by (scene, primitive), kept while the options stay the same.
+    line_cache: HashMap<(u64, usize), (LineKey, wgpu::Buffer, u32)>,
+}
+
+/// [`LineOptions`] with the length in bits, as a cache key.
+type LineKey = (bool, bool, bool, u32, usize, bool);
+
+fn line_key(o: &LineOptions, length: f32) -> LineKey {
+    (
+        o.tangent,
+        o.bitangent,
+        o.normal,
+        length.to_bits(),
+        o.every,
+        o.handedness,
+    )
 }
 
 impl Renderer {
@@ -557,6 +576,8 @@ impl Renderer {
             mesh_shader,
             pipelines: HashMap::new(),
             errors: Arc::new(Mutex::new(Vec::new())),
+            uploads: 0,
+            line_cache: HashMap::new(),
         }
     }
 
@@ -999,7 +1020,9 @@ impl Renderer {
                 decisions.push(decision);
             }
         }
+        self.uploads += 1;
         Ok(GpuScene {
+            id: self.uploads,
             primitives,
             camera,
             bounds: Bounds::of(points),
@@ -1063,6 +1086,37 @@ impl Renderer {
         } else {
             vec![(options.view, 0, target.width)]
         };
+        // Line buffers, rebuilt only when the scene or the line options change.
+        if let Some(lines) = &options.lines {
+            let length = lines.length * scene.bounds.radius();
+            let key = line_key(lines, length);
+            self.line_cache.retain(|(id, _), _| *id == scene.id);
+            for (i, p) in scene.primitives.iter().enumerate() {
+                let fresh = self
+                    .line_cache
+                    .get(&(scene.id, i))
+                    .is_some_and(|(k, _, _)| *k == key);
+                if fresh {
+                    continue;
+                }
+                let v = line_vertices(&p.frames, lines, length);
+                // A placeholder vertex keeps the buffer non-empty; the count stays 0 then.
+                let bytes: &[u8] = if v.is_empty() {
+                    &[0; 28]
+                } else {
+                    bytemuck::cast_slice(&v)
+                };
+                let buffer = self
+                    .device
+                    .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                        label: Some("lines"),
+                        contents: bytes,
+                        usage: wgpu::BufferUsages::VERTEX,
+                    });
+                self.line_cache
+                    .insert((scene.id, i), (key, buffer, v.len() as u32));
+            }
+        }
         // Pipelines first (compiled only for the views in use).
         let mut plan = Vec::new();
         for &(view, x, w) in &halves {
@@ -1186,25 +1240,19 @@ impl Renderer {
                 }
                 if let Some(lines) = &options.lines {
                     pass.set_pipeline(&self.line_pipeline);
-                    let length = lines.length * scene.bounds.radius();
                     for (i, p) in scene.primitives.iter().enumerate() {
                         if lines.primitive.is_some_and(|only| only != i) {
                             continue;
                         }
-                        let v = line_vertices(&p.frames, lines, length);
-                        if v.is_empty() {
+                        let Some((_, buffer, count)) = self.line_cache.get(&(scene.id, i)) else {
+                            continue;
+                        };
+                        if *count == 0 {
                             continue;
                         }
-                        let buffer =
-                            self.device
-                                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                                    label: Some("lines"),
-                                    contents: bytemuck::cast_slice(&v),
-                                    usage: wgpu::BufferUsages::VERTEX,
-                                });
                         pass.set_bind_group(0, &p.line_bind_group, &[]);
                         pass.set_vertex_buffer(0, buffer.slice(..));
-                        pass.draw(0..v.len() as u32, 0..1);
+                        pass.draw(0..*count, 0..1);
                     }
                 }
             }
