@@ -31,6 +31,8 @@ pub struct Launch {
     pub lines: Option<usize>,
     /// Time this many frames, print ms per frame and exit.
     pub bench_frames: Option<u32>,
+    /// Open the texture panel.
+    pub texture_panel: bool,
 }
 
 struct Viewport {
@@ -74,6 +76,12 @@ struct Inspector {
     pick: Option<Pick>,
     /// (frames to time, frames seen, start of timing).
     bench: Option<(u32, u32, Option<std::time::Instant>)>,
+    texture_panel: bool,
+    /// Which primitive (position in `Scene::primitives()`) the texture panel shows.
+    texture_primitive: usize,
+    texture_zoom: f32,
+    /// Decoded images: the egui texture and the pixels, by image index.
+    textures: std::collections::HashMap<usize, (egui::TextureHandle, image::RgbaImage)>,
     bench_result: Arc<Mutex<Option<f64>>>,
 }
 
@@ -238,6 +246,148 @@ impl Inspector {
         }
     }
 
+    /// The normal map of one primitive with its UV layout drawn over it: triangles of
+    /// positive UV orientation in white, mirrored ones (negative, w = −1) in red, zero-area
+    /// ones in yellow, any UV outside [0, 1] in orange. Hovering a texel shows its raw value,
+    /// the decoded vector, its length before normalisation and its angle from +Z.
+    fn texture_ui(&mut self, ui: &mut egui::Ui) {
+        ui.heading("Normal map and UVs");
+        let mapped: Vec<(usize, usize, usize, usize)> = self
+            .scene
+            .primitives()
+            .enumerate()
+            .filter_map(|(k, (m, p))| {
+                let n = self.scene.material_of(&p.primitive)?.normal_texture?;
+                Some((k, m, p.index, n.texture.image))
+            })
+            .collect();
+        if mapped.is_empty() {
+            ui.label("No primitive has a normal texture.");
+            return;
+        }
+        if !mapped.iter().any(|x| x.0 == self.texture_primitive) {
+            self.texture_primitive = mapped[0].0;
+        }
+        egui::ComboBox::from_label("Primitive")
+            .selected_text(format!("#{}", self.texture_primitive))
+            .show_ui(ui, |ui| {
+                for &(k, m, p, _) in &mapped {
+                    ui.selectable_value(
+                        &mut self.texture_primitive,
+                        k,
+                        format!("#{k}: mesh {m} primitive {p}"),
+                    );
+                }
+            });
+        ui.add(
+            egui::Slider::new(&mut self.texture_zoom, 0.1..=64.0)
+                .logarithmic(true)
+                .text("zoom"),
+        );
+        let Some(&(_, mesh, prim_index, image_index)) =
+            mapped.iter().find(|x| x.0 == self.texture_primitive)
+        else {
+            return;
+        };
+        if !self.textures.contains_key(&image_index) {
+            let Some(img) = self.scene.images.get(image_index) else {
+                return;
+            };
+            match img.decode() {
+                Ok(decoded) => {
+                    let rgba = decoded.to_rgba8();
+                    let colour = egui::ColorImage::from_rgba_unmultiplied(
+                        [rgba.width() as usize, rgba.height() as usize],
+                        rgba.as_raw(),
+                    );
+                    let handle = ui.ctx().load_texture(
+                        format!("normal map {image_index}"),
+                        colour,
+                        egui::TextureOptions::NEAREST,
+                    );
+                    self.textures.insert(image_index, (handle, rgba));
+                }
+                Err(e) => {
+                    ui.colored_label(egui::Color32::from_rgb(230, 80, 60), e.to_string());
+                    return;
+                }
+            }
+        }
+        let Some((handle, rgba)) = self.textures.get(&image_index) else {
+            return;
+        };
+        let Some(prim) = self
+            .scene
+            .meshes
+            .get(mesh)
+            .and_then(|m| m.primitives.iter().find(|p| p.index == prim_index))
+            .map(|p| &p.primitive)
+        else {
+            return;
+        };
+        let (w, h) = (rgba.width() as f32, rgba.height() as f32);
+        let size = egui::vec2(w, h) * self.texture_zoom.max(0.1) * (360.0 / w.max(h));
+        let mut hover_text = None;
+        egui::ScrollArea::both().max_height(ui.available_height() - 80.0).show(ui, |ui| {
+            let response = ui.add(egui::Image::new((handle.id(), size)).sense(egui::Sense::hover()));
+            let rect = response.rect;
+            let convention = prim.uv_convention;
+            // Image space: x = u, y = v for glTF (top-left origin), y = 1 − v for OBJ.
+            let to_screen = |uv: glam::Vec2| {
+                let y = match convention {
+                    tbn_core::UvConvention::TopLeft => uv.y,
+                    tbn_core::UvConvention::BottomLeft => 1.0 - uv.y,
+                };
+                rect.min + egui::vec2(uv.x * rect.width(), y * rect.height())
+            };
+            if let Some(uvs) = prim.uvs(0) {
+                let painter = ui.painter_at(rect);
+                // Beyond this many triangles the overlay is skipped (it is redrawn every frame).
+                const MAX: usize = 40_000;
+                for tri in prim.indices.chunks_exact(3).take(MAX) {
+                    let t = [0, 1, 2].map(|k| uvs[tri[k] as usize]);
+                    let v_up = t.map(|uv| convention.to_v_up(uv));
+                    let area = (v_up[1] - v_up[0]).perp_dot(v_up[2] - v_up[0]);
+                    let outside = t.iter().any(|uv| uv.x < 0.0 || uv.x > 1.0 || uv.y < 0.0 || uv.y > 1.0);
+                    let colour = if area == 0.0 {
+                        egui::Color32::from_rgb(255, 220, 0)
+                    } else if outside {
+                        egui::Color32::from_rgb(255, 140, 0)
+                    } else if area < 0.0 {
+                        egui::Color32::from_rgb(255, 60, 60)
+                    } else {
+                        egui::Color32::from_rgba_unmultiplied(255, 255, 255, 110)
+                    };
+                    let p = t.map(to_screen);
+                    for k in 0..3 {
+                        painter.line_segment([p[k], p[(k + 1) % 3]], egui::Stroke::new(1.0, colour));
+                    }
+                }
+            }
+            if let Some(pos) = response.hover_pos() {
+                let fx = ((pos.x - rect.left()) / rect.width() * w).floor();
+                let fy = ((pos.y - rect.top()) / rect.height() * h).floor();
+                if fx >= 0.0 && fy >= 0.0 && fx < w && fy < h {
+                    let px = rgba.get_pixel(fx as u32, fy as u32).0;
+                    // Linear data, decoded from [0, 1] to [−1, 1]; green up unless flipped.
+                    let mut n = glam::Vec3::new(px[0] as f32, px[1] as f32, px[2] as f32) / 255.0 * 2.0
+                        - glam::Vec3::ONE;
+                    if self.flip_green {
+                        n.y = -n.y;
+                    }
+                    let len = n.length();
+                    let angle = n.normalize_or_zero().z.clamp(-1.0, 1.0).acos().to_degrees();
+                    hover_text = Some(format!(
+                        "texel ({fx}, {fy}): rgb ({}, {}, {})\ndecoded ({:.3}, {:.3}, {:.3}), length {len:.3} before normalising, {angle:.1}° from +Z",
+                        px[0], px[1], px[2], n.x, n.y, n.z
+                    ));
+                }
+            }
+        });
+        ui.label(hover_text.unwrap_or_else(|| "Hover a texel to decode it.".to_owned()));
+        ui.label("UVs: white = normal, red = mirrored (w = −1), yellow = zero area, orange = outside [0, 1].");
+    }
+
     fn needs_tangents(&self) -> bool {
         self.view.needs_tangents() || self.lines_on
     }
@@ -277,6 +427,10 @@ impl Inspector {
                 }
             });
         ui.checkbox(&mut self.flip_green, "DirectX normal map (flip green)");
+        ui.checkbox(
+            &mut self.texture_panel,
+            "Texture panel (normal map + UV layout)",
+        );
         ui.separator();
         ui.checkbox(&mut self.lines_on, "T/B/N lines");
         ui.add_enabled_ui(self.lines_on, |ui| {
@@ -490,6 +644,11 @@ impl eframe::App for Inspector {
         egui::Panel::left("controls")
             .default_size(300.0)
             .show(ui, |ui| self.controls(ui));
+        if self.texture_panel {
+            egui::Panel::right("texture")
+                .default_size(420.0)
+                .show(ui, |ui| self.texture_ui(ui));
+        }
         egui::CentralPanel::default().show(ui, |ui| self.view_3d(ui, frame));
         if let Some((n, seen, start)) = &mut self.bench {
             *seen += 1;
@@ -548,7 +707,7 @@ pub fn run(launch: Launch) -> anyhow::Result<u8> {
     let saved = Arc::new(Mutex::new(None));
     let app_saved = saved.clone();
     let screenshot = launch.screenshot.clone();
-    let (view, lines) = (launch.view, launch.lines);
+    let (view, lines, texture_panel) = (launch.view, launch.lines, launch.texture_panel);
     let bench_result = Arc::new(Mutex::new(None));
     let app_bench_result = bench_result.clone();
     let bench = launch.bench_frames.map(|n| (n.max(1), 0, None));
@@ -604,6 +763,10 @@ pub fn run(launch: Launch) -> anyhow::Result<u8> {
                 pick: None,
                 bench,
                 bench_result: app_bench_result,
+                texture_panel,
+                texture_primitive: 0,
+                texture_zoom: 1.0,
+                textures: Default::default(),
             }))
         }),
     )

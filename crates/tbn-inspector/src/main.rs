@@ -38,6 +38,9 @@ struct Cli {
     /// Start with T/B/N lines on, for every N-th vertex.
     #[arg(long, value_name = "N")]
     lines: Option<usize>,
+    /// Start with the texture panel (normal map with the UV layout) open.
+    #[arg(long)]
+    texture_panel: bool,
     /// Render N frames as fast as possible, print the time per frame and exit.
     #[arg(long, value_name = "N")]
     bench_frames: Option<u32>,
@@ -169,6 +172,7 @@ fn main() -> ExitCode {
                 view,
                 lines: cli.lines,
                 bench_frames: cli.bench_frames,
+                texture_panel: cli.texture_panel,
             })
         });
         return match result {
