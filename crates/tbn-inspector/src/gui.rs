@@ -41,9 +41,49 @@ struct Viewport {
     target: Option<(RenderTarget, egui::TextureId)>,
     /// The "without normal mapping" half of the live comparison.
     flat: Option<(RenderTarget, egui::TextureId)>,
-    /// What the current upload was made for (view, tangents everywhere); `None` forces a
-    /// new upload.
-    uploaded_for: Option<(View, bool)>,
+    /// What the current upload was made for (view, tangents everywhere, method A, method B);
+    /// `None` forces a new upload.
+    uploaded_for: Option<UploadKey>,
+}
+
+type UploadKey = (
+    View,
+    bool,
+    Option<tbn_core::TangentMethod>,
+    tbn_core::TangentMethod,
+);
+
+/// The methods offered by the comparison, with their names.
+const METHODS: [(tbn_core::TangentMethod, &str); 7] = [
+    (tbn_core::TangentMethod::MikkTSpace, "mikktspace"),
+    (
+        tbn_core::TangentMethod::MikkTSpaceReference,
+        "mikktspace-reference",
+    ),
+    (tbn_core::TangentMethod::Seed, "seed"),
+    (
+        tbn_core::TangentMethod::Lengyel(tbn_core::FaceWeighting::Uniform),
+        "lengyel uniform",
+    ),
+    (
+        tbn_core::TangentMethod::Lengyel(tbn_core::FaceWeighting::Area),
+        "lengyel area",
+    ),
+    (
+        tbn_core::TangentMethod::Lengyel(tbn_core::FaceWeighting::Angle),
+        "lengyel angle",
+    ),
+    (tbn_core::TangentMethod::Basis, "basis"),
+];
+
+/// Upper bounds (degrees) of the comparison histogram's bins; the last is 180°.
+const BINS: [f32; 6] = [0.01, 0.1, 1.0, 5.0, 30.0, 180.0];
+
+fn method_name(m: Option<tbn_core::TangentMethod>) -> &'static str {
+    match m {
+        None => "as loaded (stored or policy)",
+        Some(m) => METHODS.iter().find(|x| x.0 == m).map_or("?", |x| x.1),
+    }
 }
 
 /// What a click on the 3D view found.
@@ -76,6 +116,14 @@ struct Inspector {
     pick: Option<Pick>,
     /// (frames to time, frames seen, start of timing).
     bench: Option<(u32, u32, Option<std::time::Instant>)>,
+    /// Method comparison: A (`None`: the tangents as loaded, stored or by the policy) and B.
+    cmp_a: Option<tbn_core::TangentMethod>,
+    cmp_b: tbn_core::TangentMethod,
+    /// Per primitive: label, statistics and the histogram of corner angles, for (A, B).
+    cmp_result: Option<(
+        (Option<tbn_core::TangentMethod>, tbn_core::TangentMethod),
+        Vec<(String, tbn_core::diagnostics::AngleStats, [usize; 6])>,
+    )>,
     texture_panel: bool,
     /// Which primitive (position in `Scene::primitives()`) the texture panel shows.
     texture_primitive: usize,
@@ -238,6 +286,8 @@ impl Inspector {
                 self.title = path.display().to_string();
                 self.pick = None;
                 self.error = None;
+                self.cmp_result = None;
+                self.textures.clear();
                 if let Some(vp) = &mut self.viewport {
                     vp.uploaded_for = None;
                 }
@@ -388,13 +438,134 @@ impl Inspector {
         ui.label("UVs: white = normal, red = mirrored (w = −1), yellow = zero area, orange = outside [0, 1].");
     }
 
+    /// Per-corner angles between A and B on every primitive that has UVs.
+    fn compare_methods(&self) -> Vec<(String, tbn_core::diagnostics::AngleStats, [usize; 6])> {
+        use tbn_core::diagnostics::{AngleStats, angle_deg};
+        let mut out = Vec::new();
+        for (m, p) in self.scene.primitives() {
+            let prim = &p.primitive;
+            if prim.uv_sets.is_empty() {
+                continue;
+            }
+            let a_frames: Option<Vec<glam::Vec4>> = match self.cmp_a {
+                None => {
+                    let d = tbn_core::policy::decide(
+                        &self.scene,
+                        prim,
+                        tbn_core::policy::TangentPolicy::Auto,
+                    );
+                    match tbn_core::policy::resolve(prim, &d) {
+                        Ok(tbn_core::policy::Resolved::Stored(t)) => {
+                            Some(prim.indices.iter().map(|&i| t[i as usize]).collect())
+                        }
+                        Ok(tbn_core::policy::Resolved::Generated(f)) => {
+                            Some((0..prim.indices.len()).map(|c| f.corner(c)).collect())
+                        }
+                        _ => None,
+                    }
+                }
+                Some(method) => tbn_core::generate(prim, &tbn_core::TangentOptions::new(method))
+                    .ok()
+                    .map(|f| (0..prim.indices.len()).map(|c| f.corner(c)).collect()),
+            };
+            let Some(a) = a_frames else { continue };
+            let Ok(b) = tbn_core::generate(prim, &tbn_core::TangentOptions::new(self.cmp_b)) else {
+                continue;
+            };
+            let stats = AngleStats::per_corner(a.len(), |c| a[c], |c| b.corner(c));
+            let mut hist = [0usize; 6];
+            for (c, t) in a.iter().enumerate() {
+                let bt = b.corner(c);
+                let deg = if t.w.signum() != bt.w.signum() {
+                    180.0
+                } else {
+                    angle_deg(t.truncate(), bt.truncate())
+                };
+                let k = BINS
+                    .iter()
+                    .position(|&edge| deg < edge)
+                    .unwrap_or(BINS.len() - 1);
+                hist[k] += 1;
+            }
+            out.push((format!("mesh {m} primitive {}", p.index), stats, hist));
+        }
+        out
+    }
+
+    fn comparison_ui(&mut self, ui: &mut egui::Ui) {
+        ui.heading("Method comparison");
+        let mut a = self.cmp_a;
+        egui::ComboBox::from_label("A")
+            .selected_text(method_name(a))
+            .show_ui(ui, |ui| {
+                ui.selectable_value(&mut a, None, method_name(None));
+                for (m, name) in METHODS {
+                    ui.selectable_value(&mut a, Some(m), name);
+                }
+            });
+        let mut b = self.cmp_b;
+        egui::ComboBox::from_label("B (reference)")
+            .selected_text(method_name(Some(b)))
+            .show_ui(ui, |ui| {
+                for (m, name) in METHODS {
+                    ui.selectable_value(&mut b, m, name);
+                }
+            });
+        self.cmp_a = a;
+        self.cmp_b = b;
+        ui.label("The method-diff view shows the per-vertex angle in 3D.");
+        let key = (self.cmp_a, self.cmp_b);
+        if self.cmp_result.as_ref().is_none_or(|(k, _)| *k != key) {
+            self.cmp_result = Some((key, self.compare_methods()));
+        }
+        let Some((_, rows)) = &self.cmp_result else {
+            return;
+        };
+        for (label, s, hist) in rows {
+            ui.strong(label);
+            ui.label(format!(
+                "{} corners: w differs on {}; angle median {:.4}°, p99 {:.4}°, max {:.4}°; {:.1} % within 0.01°",
+                s.corners,
+                s.w_mismatches,
+                s.median_deg,
+                s.p99_deg,
+                s.max_deg,
+                100.0 * s.within_0_01_deg
+            ));
+            // Histogram: corners per angle bin (w mismatches count as 180°).
+            let (rect, _) = ui.allocate_exact_size(
+                egui::vec2(ui.available_width().min(360.0), 60.0),
+                egui::Sense::hover(),
+            );
+            let painter = ui.painter_at(rect);
+            let max = hist.iter().copied().max().unwrap_or(1).max(1) as f32;
+            let bw = rect.width() / hist.len() as f32;
+            for (k, &n) in hist.iter().enumerate() {
+                let hgt = (n as f32 / max) * (rect.height() - 14.0);
+                let x0 = rect.left() + k as f32 * bw;
+                let bar = egui::Rect::from_min_max(
+                    egui::pos2(x0 + 2.0, rect.bottom() - 14.0 - hgt),
+                    egui::pos2(x0 + bw - 2.0, rect.bottom() - 14.0),
+                );
+                painter.rect_filled(bar, 0.0, egui::Color32::from_rgb(90, 150, 230));
+                painter.text(
+                    egui::pos2(x0 + bw / 2.0, rect.bottom()),
+                    egui::Align2::CENTER_BOTTOM,
+                    format!("<{}°", BINS[k]),
+                    egui::FontId::proportional(9.0),
+                    egui::Color32::GRAY,
+                );
+            }
+        }
+    }
+
     fn needs_tangents(&self) -> bool {
         self.view.needs_tangents() || self.lines_on
     }
 
     /// (Re)uploads the scene when the view's needs changed.
     fn ensure_upload(&mut self) {
-        let key = (self.view, self.needs_tangents());
+        let key = (self.view, self.needs_tangents(), self.cmp_a, self.cmp_b);
         let Some(vp) = &mut self.viewport else { return };
         if vp.uploaded_for == Some(key) {
             return;
@@ -450,6 +621,8 @@ impl Inspector {
         if self.view == View::Compare {
             ui.label("Drag the split line: left without, right with normal mapping.");
         }
+        ui.separator();
+        self.comparison_ui(ui);
         ui.separator();
         ui.heading("Picked vertex");
         self.pick_panel(ui);
@@ -733,7 +906,12 @@ pub fn run(launch: Launch) -> anyhow::Result<u8> {
                         gpu,
                         target: None,
                         flat: None,
-                        uploaded_for: Some((View::Lit, false)),
+                        uploaded_for: Some((
+                            View::Lit,
+                            false,
+                            None,
+                            tbn_core::TangentMethod::MikkTSpace,
+                        )),
                     })
             });
             let error = viewport
@@ -763,6 +941,9 @@ pub fn run(launch: Launch) -> anyhow::Result<u8> {
                 pick: None,
                 bench,
                 bench_result: app_bench_result,
+                cmp_a: None,
+                cmp_b: tbn_core::TangentMethod::MikkTSpace,
+                cmp_result: None,
                 texture_panel,
                 texture_primitive: 0,
                 texture_zoom: 1.0,
