@@ -46,6 +46,12 @@ struct Viewport {
     uploaded_for: Option<UploadKey>,
 }
 
+/// The two methods of a comparison (A, reference B).
+type ComparisonKey = (Option<tbn_core::TangentMethod>, tbn_core::TangentMethod);
+
+/// One primitive's comparison: label, statistics, histogram over [`BINS`].
+type ComparisonRow = (String, tbn_core::diagnostics::AngleStats, [usize; 6]);
+
 type UploadKey = (
     View,
     bool,
@@ -120,10 +126,7 @@ struct Inspector {
     cmp_a: Option<tbn_core::TangentMethod>,
     cmp_b: tbn_core::TangentMethod,
     /// Per primitive: label, statistics and the histogram of corner angles, for (A, B).
-    cmp_result: Option<(
-        (Option<tbn_core::TangentMethod>, tbn_core::TangentMethod),
-        Vec<(String, tbn_core::diagnostics::AngleStats, [usize; 6])>,
-    )>,
+    cmp_result: Option<(ComparisonKey, Vec<ComparisonRow>)>,
     texture_panel: bool,
     /// Which primitive (position in `Scene::primitives()`) the texture panel shows.
     texture_primitive: usize,
@@ -439,7 +442,7 @@ impl Inspector {
     }
 
     /// Per-corner angles between A and B on every primitive that has UVs.
-    fn compare_methods(&self) -> Vec<(String, tbn_core::diagnostics::AngleStats, [usize; 6])> {
+    fn compare_methods(&self) -> Vec<ComparisonRow> {
         use tbn_core::diagnostics::{AngleStats, angle_deg};
         let mut out = Vec::new();
         for (m, p) in self.scene.primitives() {
