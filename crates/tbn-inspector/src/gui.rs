@@ -416,6 +416,18 @@ impl Inspector {
                         painter.line_segment([p[k], p[(k + 1) % 3]], egui::Stroke::new(1.0, colour));
                     }
                 }
+                // The picked triangle, if it belongs to this primitive.
+                if let Some(pick) = &self.pick
+                    && pick.mesh == mesh
+                    && pick.primitive == prim_index
+                    && let Some(tri) = prim.indices.chunks_exact(3).nth(pick.triangle)
+                {
+                    let p = [0, 1, 2].map(|k| to_screen(uvs[tri[k] as usize]));
+                    for k in 0..3 {
+                        painter.line_segment([p[k], p[(k + 1) % 3]], egui::Stroke::new(2.5, egui::Color32::from_rgb(0, 230, 255)));
+                    }
+                    painter.circle_filled(to_screen(uvs[pick.vertex as usize]), 4.0, egui::Color32::from_rgb(0, 230, 255));
+                }
             }
             if let Some(pos) = response.hover_pos() {
                 let fx = ((pos.x - rect.left()) / rect.width() * w).floor();
