@@ -136,6 +136,35 @@ struct Inspector {
     bench_result: Arc<Mutex<Option<f64>>>,
 }
 
+/// Makes `slot` a `w`×`h` target registered with egui (re-registering the same texture id
+/// when it is resized).
+fn fit_target(
+    slot: &mut Option<(RenderTarget, egui::TextureId)>,
+    renderer: &Renderer,
+    state: &eframe::egui_wgpu::RenderState,
+    w: u32,
+    h: u32,
+) {
+    if slot
+        .as_ref()
+        .is_some_and(|(t, _)| t.width == w && t.height == h)
+    {
+        return;
+    }
+    let target = renderer.target(w, h);
+    let view = target.display_view();
+    let mut egui_renderer = state.renderer.write();
+    let filter = eframe::wgpu::FilterMode::Linear;
+    let id = match slot.take() {
+        Some((_, id)) => {
+            egui_renderer.update_egui_texture_from_wgpu_texture(&state.device, &view, filter, id);
+            id
+        }
+        None => egui_renderer.register_native_texture(&state.device, &view, filter),
+    };
+    *slot = Some((target, id));
+}
+
 /// Möller–Trumbore: distance along the ray to the triangle, if it is hit in front.
 fn hit(origin: glam::Vec3, dir: glam::Vec3, p: [glam::Vec3; 3]) -> Option<f32> {
     let e1 = p[1] - p[0];
@@ -689,59 +718,10 @@ impl Inspector {
             ((size.y * ppp) as u32).clamp(16, 8192),
         );
         let Some(vp) = &mut self.viewport else { return };
-        let resized = vp
-            .target
-            .as_ref()
-            .is_none_or(|(t, _)| t.width != w || t.height != h);
-        if resized {
-            let target = vp.renderer.target(w, h);
-            let view = target.display_view();
-            let mut egui_renderer = state.renderer.write();
-            let id = match vp.target.take() {
-                Some((_, id)) => {
-                    egui_renderer.update_egui_texture_from_wgpu_texture(
-                        &state.device,
-                        &view,
-                        eframe::wgpu::FilterMode::Linear,
-                        id,
-                    );
-                    id
-                }
-                None => egui_renderer.register_native_texture(
-                    &state.device,
-                    &view,
-                    eframe::wgpu::FilterMode::Linear,
-                ),
-            };
-            vp.target = Some((target, id));
-        }
+        fit_target(&mut vp.target, &vp.renderer, state, w, h);
         let live_compare = self.view == View::Compare;
-        if live_compare
-            && vp
-                .flat
-                .as_ref()
-                .is_none_or(|(t, _)| t.width != w || t.height != h)
-        {
-            let target = vp.renderer.target(w, h);
-            let view = target.display_view();
-            let mut egui_renderer = state.renderer.write();
-            let id = match vp.flat.take() {
-                Some((_, id)) => {
-                    egui_renderer.update_egui_texture_from_wgpu_texture(
-                        &state.device,
-                        &view,
-                        eframe::wgpu::FilterMode::Linear,
-                        id,
-                    );
-                    id
-                }
-                None => egui_renderer.register_native_texture(
-                    &state.device,
-                    &view,
-                    eframe::wgpu::FilterMode::Linear,
-                ),
-            };
-            vp.flat = Some((target, id));
+        if live_compare {
+            fit_target(&mut vp.flat, &vp.renderer, state, w, h);
         }
         let camera = Camera::orbit(vp.gpu.bounds, self.yaw, self.pitch, self.distance);
         let options = RenderOptions {
