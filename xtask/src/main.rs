@@ -238,31 +238,15 @@ fn prepare_gpu() -> Result<()> {
         return Ok(());
     }
     if !Path::new(LAVAPIPE_ICD).exists() {
-        let root = Command::new("id")
-            .arg("-u")
-            .output()
-            .map(|o| String::from_utf8_lossy(&o.stdout).trim() == "0")
-            .unwrap_or(false);
-        let apt = Path::new("/usr/bin/apt-get").exists();
-        if !(root && apt) {
+        if !can_apt() {
             bail!(
                 "the image tests need a Vulkan driver; install Mesa's lavapipe with\n  \
                  sudo apt-get install -y mesa-vulkan-drivers libvulkan1\n\
                  (or set TBN_GPU=native to use this machine's GPU)"
             );
         }
-        eprintln!("xtask: installing lavapipe (mesa-vulkan-drivers libvulkan1)");
-        let install = || {
-            Command::new("apt-get")
-                .args(["install", "-y", "-q", "mesa-vulkan-drivers", "libvulkan1"])
-                .env("DEBIAN_FRONTEND", "noninteractive")
-                .status()
-        };
-        let ok = install().map(|s| s.success()).unwrap_or(false) || {
-            let _ = Command::new("apt-get").args(["update", "-q"]).status();
-            install().map(|s| s.success()).unwrap_or(false)
-        };
-        if !ok || !Path::new(LAVAPIPE_ICD).exists() {
+        if !apt_install(&["mesa-vulkan-drivers", "libvulkan1"]) || !Path::new(LAVAPIPE_ICD).exists()
+        {
             bail!("installing mesa-vulkan-drivers failed; see the apt output above");
         }
     }
@@ -286,35 +270,43 @@ thread_local! {
         const { std::cell::RefCell::new(Vec::new()) };
 }
 
-/// The inspector's screenshot test runs the window under Xvfb; installs it (as root, with
-/// apt) when missing. Without it that one test skips with a notice.
+/// The inspector's screenshot test runs the window under Xvfb; installs it when missing
+/// and possible. Without it that one test skips with a notice.
 fn ensure_xvfb() {
     if Path::new("/usr/bin/xvfb-run").exists() {
         return;
     }
+    if !can_apt() || !apt_install(&["xvfb", "xauth"]) {
+        eprintln!(
+            "xtask: no xvfb-run: the inspector screenshot test will skip (apt-get install xvfb xauth)"
+        );
+    }
+}
+
+/// Running as root on a system with apt-get.
+fn can_apt() -> bool {
     let root = Command::new("id")
         .arg("-u")
         .output()
         .map(|o| String::from_utf8_lossy(&o.stdout).trim() == "0")
         .unwrap_or(false);
-    if !root || !Path::new("/usr/bin/apt-get").exists() {
-        eprintln!(
-            "xtask: no xvfb-run: the inspector screenshot test will skip (apt-get install xvfb xauth)"
-        );
-        return;
-    }
-    eprintln!("xtask: installing xvfb xauth");
-    let ok = Command::new("apt-get")
-        .args(["install", "-y", "-q", "xvfb", "xauth"])
-        .env("DEBIAN_FRONTEND", "noninteractive")
-        .status()
-        .map(|s| s.success())
-        .unwrap_or(false);
-    if !ok {
-        let _ = Command::new("apt-get").args(["update", "-q"]).status();
-        let _ = Command::new("apt-get")
-            .args(["install", "-y", "-q", "xvfb", "xauth"])
+    root && Path::new("/usr/bin/apt-get").exists()
+}
+
+/// `apt-get install -y PACKAGES`, retried once after `apt-get update`.
+fn apt_install(packages: &[&str]) -> bool {
+    eprintln!("xtask: installing {}", packages.join(" "));
+    let install = || {
+        Command::new("apt-get")
+            .args(["install", "-y", "-q"])
+            .args(packages)
             .env("DEBIAN_FRONTEND", "noninteractive")
-            .status();
+            .status()
+            .map(|s| s.success())
+            .unwrap_or(false)
+    };
+    install() || {
+        let _ = Command::new("apt-get").args(["update", "-q"]).status();
+        install()
     }
 }

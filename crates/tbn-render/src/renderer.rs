@@ -779,15 +779,13 @@ impl Renderer {
                 let pol = match options.method {
                     Some(m) if options.all_tangents => TangentPolicy::Always(m),
                     Some(m) => TangentPolicy::Regenerate(m),
-                    None if options.all_tangents => {
+                    // Stored tangents are what a frame view should show, when there are some.
+                    None if options.all_tangents && prim.tangents.is_none() => {
                         TangentPolicy::Always(TangentMethod::MikkTSpace)
                     }
                     None => TangentPolicy::Auto,
                 };
-                let mut decision = policy::decide(scene, prim, pol);
-                if options.all_tangents && prim.tangents.is_some() && options.method.is_none() {
-                    decision = policy::decide(scene, prim, TangentPolicy::Auto);
-                }
+                let decision = policy::decide(scene, prim, pol);
                 let resolved = policy::resolve(prim, &decision)?;
                 // Expand to the output vertices of the tangent method (splits included).
                 let (source, indices, tangents): (Vec<u32>, Vec<u32>, Option<Vec<Vec4>>) =
@@ -1147,7 +1145,6 @@ impl Renderer {
         let aspect_of = |w: u32| w.max(1) as f32 / target.height.max(1) as f32;
         let color_view = target.color.create_view(&Default::default());
         let depth_view = target.depth.create_view(&Default::default());
-        let mut encoder = self.device.create_command_encoder(&Default::default());
         // One pass per half so each half's camera aspect is its own.
         for (half, &(hv, x, w)) in halves.iter().enumerate() {
             self.queue.write_buffer(
@@ -1179,6 +1176,7 @@ impl Renderer {
             }
             // Uniform writes land before the submission that follows, so each half is
             // submitted on its own.
+            let mut encoder = self.device.create_command_encoder(&Default::default());
             {
                 let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                     label: Some("tbn"),
@@ -1256,13 +1254,8 @@ impl Renderer {
                     }
                 }
             }
-            self.queue.submit([std::mem::replace(
-                &mut encoder,
-                self.device.create_command_encoder(&Default::default()),
-            )
-            .finish()]);
+            self.queue.submit([encoder.finish()]);
         }
-        self.queue.submit([encoder.finish()]);
     }
 
     /// Reads a target back as an image (sRGB-encoded RGBA8, as displayed).
