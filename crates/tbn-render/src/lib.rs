@@ -16,11 +16,13 @@
 
 pub mod camera;
 pub mod default_scene;
+mod prepare;
 mod renderer;
 pub mod textures;
 
 pub use camera::{Bounds, Camera, Projection};
 pub use default_scene::default_scene;
+pub use prepare::{PreparedScene, prepare};
 pub use renderer::{
     GpuScene, LineOptions, RenderOptions, RenderTarget, Renderer, ShadingSpace, UploadOptions,
     View, line_vertices,

@@ -4,13 +4,14 @@
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
-use glam::{Mat4, Vec2, Vec3, Vec4};
-use tbn_core::policy::{self, Decision, Resolved, TangentPolicy};
+use glam::{Mat4, Vec3, Vec4};
+use tbn_core::policy::Decision;
 use tbn_core::{Scene, TangentMethod, TextureTransform};
 use wgpu::util::DeviceExt;
 
 use crate::RenderError;
 use crate::camera::{Bounds, Camera};
+use crate::prepare::PreparedScene;
 use crate::textures::{self, TextureData};
 
 const MESH_SHADER: &str = include_str!("../../../shaders/normal_map.wgsl");
@@ -227,18 +228,18 @@ struct ObjectUniform {
 
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct MaterialUniform {
-    base_color: [f32; 4],
-    normal_uv: [[f32; 4]; 3],
-    base_uv: [[f32; 4]; 3],
-    normal_scale: f32,
-    flags: u32,
-    view: u32,
-    diff_max_deg: f32,
+pub(crate) struct MaterialUniform {
+    pub(crate) base_color: [f32; 4],
+    pub(crate) normal_uv: [[f32; 4]; 3],
+    pub(crate) base_uv: [[f32; 4]; 3],
+    pub(crate) normal_scale: f32,
+    pub(crate) flags: u32,
+    pub(crate) view: u32,
+    pub(crate) diff_max_deg: f32,
 }
 
 /// `KHR_texture_transform` as the columns of uv' = T · R · S · uv.
-fn uv_matrix(t: Option<TextureTransform>) -> [[f32; 4]; 3] {
+pub(crate) fn uv_matrix(t: Option<TextureTransform>) -> [[f32; 4]; 3] {
     let Some(t) = t else {
         return [
             [1.0, 0.0, 0.0, 0.0],
@@ -732,13 +733,18 @@ impl Renderer {
     }
 
     /// Uploads every placed primitive of `scene`, deciding tangents with the policy (see
-    /// [`UploadOptions`]). Vertices that a tangent method split are duplicated.
+    /// [`UploadOptions`]). Vertices that a tangent method split are duplicated. The same as
+    /// [`crate::prepare`] followed by [`Renderer::upload_prepared`].
     pub fn upload(
         &mut self,
         scene: &Scene,
         options: &UploadOptions,
     ) -> Result<GpuScene, RenderError> {
-        let mut decoded: HashMap<(usize, bool), wgpu::Texture> = HashMap::new();
+        Ok(self.upload_prepared(&crate::prepare(scene, options)?))
+    }
+
+    /// Creates the buffers, textures and bind groups of a prepared scene.
+    pub fn upload_prepared(&mut self, prepared: &PreparedScene) -> GpuScene {
         let white = self.texture(
             &textures::solid([255; 4], wgpu::TextureFormat::Rgba8UnormSrgb),
             "white",
@@ -747,6 +753,11 @@ impl Renderer {
             &textures::solid([128, 128, 255, 255], wgpu::TextureFormat::Rgba8Unorm),
             "flat",
         );
+        let gpu_textures: Vec<wgpu::Texture> = prepared
+            .textures
+            .iter()
+            .map(|t| self.texture(t, "material texture"))
+            .collect();
         let camera = self.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("camera"),
             size: std::mem::size_of::<CameraUniform>() as u64,
@@ -754,279 +765,141 @@ impl Renderer {
             mapped_at_creation: false,
         });
         let mut primitives = Vec::new();
-        let mut decisions = Vec::new();
-        let mut points = Vec::new();
-        let mut max_diff = 0.0f32;
-        let instances: Vec<(usize, Mat4)> = if scene.instances.is_empty() {
-            (0..scene.meshes.len())
-                .map(|m| (m, Mat4::IDENTITY))
-                .collect()
-        } else {
-            scene
-                .instances
-                .iter()
-                .map(|i| (i.mesh, i.transform))
-                .collect()
-        };
-        for (mesh_index, transform) in instances {
-            let Some(mesh) = scene.meshes.get(mesh_index) else {
-                continue;
+        for p in &prepared.primitives {
+            let buffer = |label: &str, bytes: &[u8]| {
+                Some(
+                    self.device
+                        .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                            label: Some(label),
+                            contents: bytes,
+                            usage: wgpu::BufferUsages::VERTEX,
+                        }),
+                )
             };
-            for mp in &mesh.primitives {
-                let prim = &mp.primitive;
-                let material = scene.material_of(prim);
-                let normal_texture = material.and_then(|m| m.normal_texture);
-                let pol = match options.method {
-                    Some(m) if options.all_tangents => TangentPolicy::Always(m),
-                    Some(m) => TangentPolicy::Regenerate(m),
-                    // Stored tangents are what a frame view should show, when there are some.
-                    None if options.all_tangents && prim.tangents.is_none() => {
-                        TangentPolicy::Always(TangentMethod::MikkTSpace)
-                    }
-                    None => TangentPolicy::Auto,
-                };
-                let decision = policy::decide(scene, prim, pol);
-                let resolved = policy::resolve(prim, &decision)?;
-                // Expand to the output vertices of the tangent method (splits included).
-                let (source, indices, tangents): (Vec<u32>, Vec<u32>, Option<Vec<Vec4>>) =
-                    match &resolved {
-                        Resolved::Generated(f) => (
-                            f.source_vertex.clone(),
-                            f.indices.clone(),
-                            Some(f.tangents.clone()),
-                        ),
-                        Resolved::Stored(t) => (
-                            (0..prim.vertex_count() as u32).collect(),
-                            prim.indices.clone(),
-                            Some(t.clone()),
-                        ),
-                        Resolved::None => (
-                            (0..prim.vertex_count() as u32).collect(),
-                            prim.indices.clone(),
-                            None,
-                        ),
-                    };
-                let uv_set = normal_texture.map_or(0, |n| n.texture.uv_set() as usize);
-                let uvs: Vec<Vec2> = match prim.uvs(uv_set) {
-                    Some(set) => source.iter().map(|&v| set[v as usize]).collect(),
-                    None => vec![Vec2::ZERO; source.len()],
-                };
-                let positions: Vec<Vec3> =
-                    source.iter().map(|&v| prim.positions[v as usize]).collect();
-                let normals: Vec<Vec3> = source.iter().map(|&v| prim.normals[v as usize]).collect();
-                points.extend(positions.iter().map(|&p| transform.transform_point3(p)));
-                let buffer = |label: &str, bytes: &[u8], usage| {
-                    Some(
-                        self.device
-                            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                                label: Some(label),
-                                contents: bytes,
-                                usage,
-                            }),
-                    )
-                };
-                let vb = wgpu::BufferUsages::VERTEX;
-                let bitangents = match (&tangents, options.explicit_bitangents) {
-                    (Some(t), true) => Some(
-                        t.iter()
-                            .zip(&normals)
-                            // glTF: bitangent = cross(N, T.xyz) * w.
-                            .map(|(t, n)| n.cross(t.truncate()) * t.w)
-                            .collect::<Vec<Vec3>>(),
-                    ),
-                    _ => None,
-                };
-                let diff = match (&tangents, options.diff_against) {
-                    (Some(t), Some(method))
-                        if prim.uvs(uv_set).is_some() || !method.needs_uvs() =>
-                    {
-                        let other = tbn_core::generate(
-                            prim,
-                            &tbn_core::TangentOptions {
-                                uv_set,
-                                ..tbn_core::TangentOptions::new(method)
-                            },
-                        )?;
-                        let o = other.per_original_vertex();
-                        let d: Vec<f32> = t
-                            .iter()
-                            .zip(&source)
-                            .map(|(a, &v)| {
-                                let b = o[v as usize];
-                                let ang =
-                                    tbn_core::diagnostics::angle_deg(a.truncate(), b.truncate());
-                                if a.w != b.w { 180.0 } else { ang }
-                            })
-                            .collect();
-                        max_diff = d.iter().copied().fold(max_diff, f32::max);
-                        Some(d)
-                    }
-                    _ => None,
-                };
-                let streams = [
-                    buffer("positions", bytemuck::cast_slice(&positions), vb),
-                    buffer("normals", bytemuck::cast_slice(&normals), vb),
-                    buffer("uvs", bytemuck::cast_slice(&uvs), vb),
-                    tangents
-                        .as_ref()
-                        .and_then(|t| buffer("tangents", bytemuck::cast_slice(t), vb)),
-                    bitangents
-                        .as_ref()
-                        .and_then(|b| buffer("bitangents", bytemuck::cast_slice(b), vb)),
-                    diff.as_ref()
-                        .and_then(|d| buffer("diff", bytemuck::cast_slice(d), vb)),
-                ];
-                let index = self
-                    .device
-                    .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                        label: Some("indices"),
-                        contents: bytemuck::cast_slice(&indices),
-                        usage: wgpu::BufferUsages::INDEX,
-                    });
-                // Textures, decoded once per image and use.
-                let mut get = |image: usize, normal: bool| -> Result<wgpu::Texture, RenderError> {
-                    if let Some(t) = decoded.get(&(image, normal)) {
-                        return Ok(t.clone());
-                    }
-                    let img = scene
-                        .images
-                        .get(image)
-                        .ok_or(RenderError::MissingImage(image))?
-                        .decode()?;
-                    let data = if normal {
-                        textures::normal_map(&img)
-                    } else {
-                        textures::base_color(&img)
-                    };
-                    let t = self.texture(&data, if normal { "normal map" } else { "base colour" });
-                    decoded.insert((image, normal), t.clone());
-                    Ok(t)
-                };
-                let base_tex = match material.and_then(|m| m.base_color_texture) {
-                    Some(t) => Some(get(t.image, false)?),
-                    None => None,
-                };
-                let normal_tex = match normal_texture {
-                    Some(n) => Some(get(n.texture.image, true)?),
-                    None => None,
-                };
-                let material_uniform = MaterialUniform {
-                    base_color: material
-                        .map_or(Vec4::splat(0.8).with_w(1.0), |m| m.base_color_factor)
-                        .to_array(),
-                    normal_uv: uv_matrix(normal_texture.and_then(|n| n.texture.transform)),
-                    base_uv: uv_matrix(
-                        material
-                            .and_then(|m| m.base_color_texture)
-                            .and_then(|t| t.transform),
-                    ),
-                    normal_scale: normal_texture.map_or(1.0, |n| n.scale),
-                    flags: if base_tex.is_some() { 4 } else { 0 },
-                    view: 0,
-                    diff_max_deg: 5.0,
-                };
-                let object = self.device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("object"),
-                    size: std::mem::size_of::<ObjectUniform>() as u64,
-                    usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-                    mapped_at_creation: false,
-                });
-                let material_buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("material"),
-                    size: std::mem::size_of::<MaterialUniform>() as u64,
-                    usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-                    mapped_at_creation: false,
-                });
-                let base_view = base_tex
+            let streams = [
+                buffer("positions", bytemuck::cast_slice(&p.positions)),
+                buffer("normals", bytemuck::cast_slice(&p.normals)),
+                buffer("uvs", bytemuck::cast_slice(&p.uvs)),
+                p.tangents
                     .as_ref()
-                    .unwrap_or(&white)
-                    .create_view(&Default::default());
-                let normal_view = normal_tex
+                    .and_then(|t| buffer("tangents", bytemuck::cast_slice(t))),
+                p.bitangents
                     .as_ref()
-                    .unwrap_or(&flat)
-                    .create_view(&Default::default());
-                let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("primitive"),
-                    layout: &self.layout,
-                    entries: &[
-                        wgpu::BindGroupEntry {
-                            binding: 0,
-                            resource: camera.as_entire_binding(),
-                        },
-                        wgpu::BindGroupEntry {
-                            binding: 1,
-                            resource: object.as_entire_binding(),
-                        },
-                        wgpu::BindGroupEntry {
-                            binding: 2,
-                            resource: material_buffer.as_entire_binding(),
-                        },
-                        wgpu::BindGroupEntry {
-                            binding: 3,
-                            resource: wgpu::BindingResource::TextureView(&base_view),
-                        },
-                        wgpu::BindGroupEntry {
-                            binding: 4,
-                            resource: wgpu::BindingResource::TextureView(&normal_view),
-                        },
-                        wgpu::BindGroupEntry {
-                            binding: 5,
-                            resource: wgpu::BindingResource::Sampler(&self.sampler),
-                        },
-                    ],
+                    .and_then(|b| buffer("bitangents", bytemuck::cast_slice(b))),
+                p.diff
+                    .as_ref()
+                    .and_then(|d| buffer("diff", bytemuck::cast_slice(d))),
+            ];
+            let index = self
+                .device
+                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("indices"),
+                    contents: bytemuck::cast_slice(&p.indices),
+                    usage: wgpu::BufferUsages::INDEX,
                 });
-                let frames: Vec<(Vec3, Vec3, Vec4)> = positions
-                    .iter()
-                    .zip(&normals)
-                    .enumerate()
-                    .map(|(i, (&p, &n))| {
-                        let t = tangents.as_ref().map_or_else(
-                            || tbn_core::tangents::basis::frame_from_normal(n),
-                            |t| t[i],
-                        );
-                        (p, n, t)
-                    })
-                    .collect();
-                let line_bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("lines"),
-                    layout: &self.line_layout,
-                    entries: &[
-                        wgpu::BindGroupEntry {
-                            binding: 0,
-                            resource: camera.as_entire_binding(),
-                        },
-                        wgpu::BindGroupEntry {
-                            binding: 1,
-                            resource: object.as_entire_binding(),
-                        },
-                    ],
-                });
-                primitives.push(GpuPrimitive {
-                    frames,
-                    line_bind_group,
-                    has_tangents: streams[3].is_some(),
-                    streams,
-                    index,
-                    index_count: indices.len() as u32,
-                    object,
-                    material: material_buffer,
-                    bind_group,
-                    transform,
-                    material_uniform,
-                    has_normal_map: normal_tex.is_some(),
-                });
-                decisions.push(decision);
-            }
+            let object = self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("object"),
+                size: std::mem::size_of::<ObjectUniform>() as u64,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            let material_buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("material"),
+                size: std::mem::size_of::<MaterialUniform>() as u64,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            let base_view = p
+                .base_texture
+                .and_then(|k| gpu_textures.get(k))
+                .unwrap_or(&white)
+                .create_view(&Default::default());
+            let normal_view = p
+                .normal_texture
+                .and_then(|k| gpu_textures.get(k))
+                .unwrap_or(&flat)
+                .create_view(&Default::default());
+            let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("primitive"),
+                layout: &self.layout,
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: camera.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: object.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 2,
+                        resource: material_buffer.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 3,
+                        resource: wgpu::BindingResource::TextureView(&base_view),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 4,
+                        resource: wgpu::BindingResource::TextureView(&normal_view),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 5,
+                        resource: wgpu::BindingResource::Sampler(&self.sampler),
+                    },
+                ],
+            });
+            let frames: Vec<(Vec3, Vec3, Vec4)> = p
+                .positions
+                .iter()
+                .zip(&p.normals)
+                .enumerate()
+                .map(|(i, (&pos, &n))| {
+                    let t = p
+                        .tangents
+                        .as_ref()
+                        .map_or_else(|| tbn_core::tangents::basis::frame_from_normal(n), |t| t[i]);
+                    (pos, n, t)
+                })
+                .collect();
+            let line_bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("lines"),
+                layout: &self.line_layout,
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: camera.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: object.as_entire_binding(),
+                    },
+                ],
+            });
+            primitives.push(GpuPrimitive {
+                frames,
+                line_bind_group,
+                has_tangents: streams[3].is_some(),
+                streams,
+                index,
+                index_count: p.indices.len() as u32,
+                object,
+                material: material_buffer,
+                bind_group,
+                transform: p.transform,
+                material_uniform: p.material,
+                has_normal_map: p.normal_texture.is_some(),
+            });
         }
         self.uploads += 1;
-        Ok(GpuScene {
+        GpuScene {
             id: self.uploads,
             primitives,
             camera,
-            bounds: Bounds::of(points),
-            decisions,
-            max_diff_deg: max_diff,
-        })
+            bounds: prepared.bounds,
+            decisions: prepared.decisions.clone(),
+            max_diff_deg: prepared.max_diff_deg,
+        }
     }
 
     /// A colour + depth target of the given size.
@@ -1338,6 +1211,7 @@ impl Renderer {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::Vec2;
 
     fn apply(m: [[f32; 4]; 3], uv: Vec2) -> Vec2 {
         let m = glam::Mat3::from_cols(

@@ -1,0 +1,236 @@
+//! The CPU half of an upload: tangents decided by the policy (or a method), vertices
+//! expanded where a method split them, method differences, and textures decoded with their
+//! mip chains. [`prepare`] touches no GPU, so it can run on any thread (the inspector runs
+//! it in the background); [`crate::Renderer::upload_prepared`] then only creates buffers.
+
+use std::collections::HashMap;
+
+use glam::{Mat4, Vec2, Vec3, Vec4};
+use tbn_core::Scene;
+use tbn_core::policy::{self, Decision, Resolved, TangentPolicy};
+
+use crate::RenderError;
+use crate::camera::Bounds;
+use crate::renderer::{MaterialUniform, UploadOptions, uv_matrix};
+use crate::textures::{self, TextureData};
+
+/// One placed primitive, ready for buffers.
+pub(crate) struct PreparedPrimitive {
+    pub(crate) positions: Vec<Vec3>,
+    pub(crate) normals: Vec<Vec3>,
+    pub(crate) uvs: Vec<Vec2>,
+    pub(crate) tangents: Option<Vec<Vec4>>,
+    pub(crate) bitangents: Option<Vec<Vec3>>,
+    /// Per output vertex: the angle to `UploadOptions::diff_against`, degrees (180 where
+    /// the signs differ).
+    pub(crate) diff: Option<Vec<f32>>,
+    pub(crate) indices: Vec<u32>,
+    pub(crate) transform: Mat4,
+    /// Positions in [`PreparedScene::textures`].
+    pub(crate) base_texture: Option<usize>,
+    pub(crate) normal_texture: Option<usize>,
+    pub(crate) material: MaterialUniform,
+}
+
+/// A scene prepared on the CPU for [`crate::Renderer::upload_prepared`]; `Send`, so it can
+/// be made on a worker thread.
+pub struct PreparedScene {
+    pub(crate) primitives: Vec<PreparedPrimitive>,
+    pub(crate) textures: Vec<TextureData>,
+    /// Bounds of the placed geometry (world space).
+    pub bounds: Bounds,
+    /// The decision made for each primitive, in upload order.
+    pub decisions: Vec<Decision>,
+    /// Largest per-vertex method difference found, degrees.
+    pub max_diff_deg: f32,
+}
+
+/// Decides every placed primitive's tangents with the policy (see [`UploadOptions`]),
+/// expands split vertices, computes the method difference and decodes the textures.
+///
+/// # Errors
+/// A tangent method that fails, a material that names a missing image, or an image that
+/// cannot be decoded.
+pub fn prepare(scene: &Scene, options: &UploadOptions) -> Result<PreparedScene, RenderError> {
+    let mut textures_out: Vec<TextureData> = Vec::new();
+    // (image, as normal map) → position in `textures_out`: decoded once per image and use.
+    let mut decoded: HashMap<(usize, bool), usize> = HashMap::new();
+    let mut primitives = Vec::new();
+    let mut decisions = Vec::new();
+    let mut points = Vec::new();
+    let mut max_diff = 0.0f32;
+    let instances: Vec<(usize, Mat4)> = if scene.instances.is_empty() {
+        (0..scene.meshes.len())
+            .map(|m| (m, Mat4::IDENTITY))
+            .collect()
+    } else {
+        scene
+            .instances
+            .iter()
+            .map(|i| (i.mesh, i.transform))
+            .collect()
+    };
+    for (mesh_index, transform) in instances {
+        let Some(mesh) = scene.meshes.get(mesh_index) else {
+            continue;
+        };
+        for mp in &mesh.primitives {
+            let prim = &mp.primitive;
+            let material = scene.material_of(prim);
+            let normal_texture = material.and_then(|m| m.normal_texture);
+            let pol = match options.method {
+                Some(m) if options.all_tangents => TangentPolicy::Always(m),
+                Some(m) => TangentPolicy::Regenerate(m),
+                // Stored tangents are what a frame view should show, when there are some.
+                None if options.all_tangents && prim.tangents.is_none() => {
+                    TangentPolicy::Always(tbn_core::TangentMethod::MikkTSpace)
+                }
+                None => TangentPolicy::Auto,
+            };
+            let decision = policy::decide(scene, prim, pol);
+            let resolved = policy::resolve(prim, &decision)?;
+            // Expand to the output vertices of the tangent method (splits included).
+            let (source, indices, tangents): (Vec<u32>, Vec<u32>, Option<Vec<Vec4>>) =
+                match resolved {
+                    Resolved::Generated(f) => (f.source_vertex, f.indices, Some(f.tangents)),
+                    Resolved::Stored(t) => (
+                        (0..prim.vertex_count() as u32).collect(),
+                        prim.indices.clone(),
+                        Some(t),
+                    ),
+                    Resolved::None => (
+                        (0..prim.vertex_count() as u32).collect(),
+                        prim.indices.clone(),
+                        None,
+                    ),
+                };
+            let uv_set = normal_texture.map_or(0, |n| n.texture.uv_set() as usize);
+            let uvs: Vec<Vec2> = match prim.uvs(uv_set) {
+                Some(set) => source.iter().map(|&v| set[v as usize]).collect(),
+                None => vec![Vec2::ZERO; source.len()],
+            };
+            let positions: Vec<Vec3> = source.iter().map(|&v| prim.positions[v as usize]).collect();
+            let normals: Vec<Vec3> = source.iter().map(|&v| prim.normals[v as usize]).collect();
+            points.extend(positions.iter().map(|&p| transform.transform_point3(p)));
+            let bitangents = match (&tangents, options.explicit_bitangents) {
+                (Some(t), true) => Some(
+                    t.iter()
+                        .zip(&normals)
+                        // glTF: bitangent = cross(N, T.xyz) * w.
+                        .map(|(t, n)| n.cross(t.truncate()) * t.w)
+                        .collect::<Vec<Vec3>>(),
+                ),
+                _ => None,
+            };
+            let diff = match (&tangents, options.diff_against) {
+                (Some(t), Some(method)) if prim.uvs(uv_set).is_some() || !method.needs_uvs() => {
+                    let other = tbn_core::generate(
+                        prim,
+                        &tbn_core::TangentOptions {
+                            uv_set,
+                            ..tbn_core::TangentOptions::new(method)
+                        },
+                    )?;
+                    let o = other.per_original_vertex();
+                    let d: Vec<f32> = t
+                        .iter()
+                        .zip(&source)
+                        .map(|(a, &v)| {
+                            let b = o[v as usize];
+                            let ang = tbn_core::diagnostics::angle_deg(a.truncate(), b.truncate());
+                            if a.w != b.w { 180.0 } else { ang }
+                        })
+                        .collect();
+                    max_diff = d.iter().copied().fold(max_diff, f32::max);
+                    Some(d)
+                }
+                _ => None,
+            };
+            let mut texture = |image: usize, normal: bool| -> Result<usize, RenderError> {
+                if let Some(&k) = decoded.get(&(image, normal)) {
+                    return Ok(k);
+                }
+                let img = scene
+                    .images
+                    .get(image)
+                    .ok_or(RenderError::MissingImage(image))?
+                    .decode()?;
+                textures_out.push(if normal {
+                    textures::normal_map(&img)
+                } else {
+                    textures::base_color(&img)
+                });
+                decoded.insert((image, normal), textures_out.len() - 1);
+                Ok(textures_out.len() - 1)
+            };
+            let base_texture = match material.and_then(|m| m.base_color_texture) {
+                Some(t) => Some(texture(t.image, false)?),
+                None => None,
+            };
+            let normal_tex = match normal_texture {
+                Some(n) => Some(texture(n.texture.image, true)?),
+                None => None,
+            };
+            let material_uniform = MaterialUniform {
+                base_color: material
+                    .map_or(Vec4::splat(0.8).with_w(1.0), |m| m.base_color_factor)
+                    .to_array(),
+                normal_uv: uv_matrix(normal_texture.and_then(|n| n.texture.transform)),
+                base_uv: uv_matrix(
+                    material
+                        .and_then(|m| m.base_color_texture)
+                        .and_then(|t| t.transform),
+                ),
+                normal_scale: normal_texture.map_or(1.0, |n| n.scale),
+                flags: if base_texture.is_some() { 4 } else { 0 },
+                view: 0,
+                diff_max_deg: 5.0,
+            };
+            primitives.push(PreparedPrimitive {
+                positions,
+                normals,
+                uvs,
+                tangents,
+                bitangents,
+                diff,
+                indices,
+                transform,
+                base_texture,
+                normal_texture: normal_tex,
+                material: material_uniform,
+            });
+            decisions.push(decision);
+        }
+    }
+    Ok(PreparedScene {
+        primitives,
+        textures: textures_out,
+        bounds: Bounds::of(points),
+        decisions,
+        max_diff_deg: max_diff,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn prepared_scene_is_send() {
+        fn send<T: Send + 'static>() {}
+        send::<PreparedScene>();
+    }
+
+    #[test]
+    fn textures_are_decoded_once_per_image_and_use() {
+        // The built-in scene: two primitives share one brick normal map and one base colour.
+        let scene = crate::default_scene();
+        let p = prepare(&scene, &UploadOptions::default()).expect("prepares");
+        assert_eq!(p.primitives.len(), 2);
+        assert_eq!(p.textures.len(), 2);
+        assert_eq!(
+            p.primitives[0].normal_texture,
+            p.primitives[1].normal_texture
+        );
+    }
+}
