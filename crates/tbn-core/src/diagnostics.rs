@@ -182,6 +182,11 @@ pub struct PrimitiveDiagnostics {
     pub boundary_edges: usize,
     /// Position edges split in UV.
     pub uv_seam_edges: usize,
+    /// Every triangle edge on a UV seam, as (triangle, k) for the edge from corner k to
+    /// corner k + 1 (mod 3): both sides of each seam, for drawing it in the UV layout. Not
+    /// serialised (`uv_seam_edges` is the count).
+    #[cfg_attr(feature = "serde", serde(skip))]
+    pub seam_edges: Vec<(u32, u8)>,
     /// UV islands.
     pub islands: Islands,
     /// Triangles with zero 3D area.
@@ -271,6 +276,7 @@ pub fn examine(
         normal_texture: normal_texture.is_some(),
         boundary_edges: 0,
         uv_seam_edges: 0,
+        seam_edges: Vec::new(),
         islands: Islands::default(),
         degenerate_triangles: 0,
         zero_uv_area_triangles: 0,
@@ -373,6 +379,7 @@ pub fn examine(
         }
         if seam {
             seams.push(run[0].2);
+            d.seam_edges.extend(run.iter().map(|e| (e.2, e.3)));
         }
     }
     d.non_manifold_edges = non_manifold.len();

@@ -10,6 +10,8 @@
 //! - [`policy`]: which primitives need tangents at all, and where they come from;
 //! - [`diagnostics`]: UV seams, mirrored islands, degenerate triangles, non-manifold edges
 //!   and a lint of stored tangents;
+//! - [`normal_map_convention`]: guesses a normal map's green direction and channel count
+//!   from its pixels;
 //! - [`analytic`]: surfaces with exactly known frames, for tests and benchmarks.
 //!
 //! Conventions: frames are `Vec4` in glTF's convention, bitangent = cross(N, T.xyz) · w;
@@ -21,6 +23,7 @@ pub mod diagnostics;
 pub mod error;
 pub mod loaders;
 pub mod mesh;
+pub mod normal_map_convention;
 pub mod normals;
 pub mod policy;
 pub mod shared_assets;

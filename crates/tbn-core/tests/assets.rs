@@ -165,3 +165,65 @@ fn own_mikktspace_agrees_with_reference_on_assets() {
         }
     }
 }
+
+/// glTF requires green-up normal maps. The shipped maps read green-up with no green-down
+/// tile, except two: ToyCar's, whose top-left quarter (four circles and a hexagon pattern) votes
+/// green-down so strongly that it outvotes the flames and seats, which read green-up; and WaterBottle's, mostly flat with painted noise, which stays unclear.
+/// Measured guesses are printed for the record.
+#[test]
+fn gltf_normal_maps_read_as_green_up_except_toycar_hexagons() {
+    use tbn_core::normal_map_convention::{GreenGuess, examine};
+    let Some(dir) = assets() else { return };
+    for file in FILES.iter().filter(|f| f.ends_with(".gltf")) {
+        let scene = tbn_core::loaders::load(&dir.join(file)).expect("loads");
+        let images: std::collections::BTreeSet<usize> = scene
+            .materials
+            .iter()
+            .filter_map(|m| m.normal_texture.map(|n| n.texture.image))
+            .collect();
+        for i in images {
+            let img = scene.images[i].decode().expect("decodes").to_rgba8();
+            let h = examine(img.width() as usize, img.height() as usize, img.as_raw())
+                .expect("a valid map");
+            let (tiles_up, tiles_down) = h.tile_counts();
+            eprintln!(
+                "{file} image {i}: {:?} (votes up {}, down {}; tiles up {tiles_up}, down {tiles_down}), two-channel {}, mean length {:.3}, z<0 {:.4}",
+                h.green, h.votes_up, h.votes_down, h.two_channel, h.mean_length, h.negative_z
+            );
+            assert!(!h.two_channel, "{file} image {i}");
+            if file.starts_with("ToyCar") && i == 0 {
+                assert_eq!(h.green, GreenGuess::Down, "{h:?}");
+                // Every green-down tile lies in the top-left quarter (the circles and the
+                // hexagons, whose last row spills into the tiles at y = 512);
+                // the flames and the seats elsewhere read green-up.
+                for t in h.tiles.iter().filter(|t| t.green == GreenGuess::Down) {
+                    assert!(t.x < 512 && t.y <= 512, "{t:?}");
+                }
+                assert!(tiles_up > 0);
+                assert!(h.mixed());
+            } else if file.starts_with("WaterBottle") || file.starts_with("ToyCar") {
+                // WaterBottle's: mostly flat with painted noise, which is not a gradient:
+                // both readings win scattered tiles and the map stays unclear. ToyCar's
+                // fabric weave (image 4) is unclear in every tile.
+                let down: Vec<(usize, usize)> = h
+                    .tiles
+                    .iter()
+                    .filter(|t| t.green == GreenGuess::Down)
+                    .map(|t| (t.x, t.y))
+                    .collect();
+                eprintln!("  green-down tiles: {down:?}");
+                if file.starts_with("ToyCar") {
+                    assert_eq!((tiles_up, tiles_down), (0, 0));
+                }
+                assert_eq!(h.green, GreenGuess::Unclear, "{h:?}");
+                assert!(
+                    tiles_up >= tiles_down,
+                    "{file}: {tiles_up} up, {tiles_down} down"
+                );
+            } else {
+                assert_eq!(h.green, GreenGuess::Up, "{file} image {i}: {h:?}");
+                assert_eq!(tiles_down, 0, "{file} image {i}");
+            }
+        }
+    }
+}

@@ -63,6 +63,11 @@ fn uv_seam_splits_islands() {
     );
     let d = diagnose(p);
     assert_eq!(d.uv_seam_edges, 1);
+    // Both sides of the seam: triangle 0's edge 2 (corner 2 → 0) and triangle 1's edge 0
+    // (vertex 4 → 5), the same diagonal in position.
+    let mut sides = d.seam_edges.clone();
+    sides.sort_unstable();
+    assert_eq!(sides, vec![(0, 2), (1, 0)]);
     assert_eq!(d.islands.count, 2);
     assert_eq!(d.boundary_edges, 4);
 }
