@@ -163,6 +163,9 @@ pub struct RenderOptions {
     pub flip_green: bool,
     /// Rebuild z from x and y (two-channel maps).
     pub two_channel: bool,
+    /// Multiplies every material's normal scale (x and y of the decoded texel); 1 keeps
+    /// the file's `normalTexture.scale`.
+    pub normal_scale: f32,
     /// Top of the method-diff heat scale, degrees.
     pub diff_max_deg: f32,
     /// Background colour (linear RGBA).
@@ -178,6 +181,7 @@ impl Default for RenderOptions {
             shading_space: ShadingSpace::Tangent,
             flip_green: false,
             two_channel: false,
+            normal_scale: 1.0,
             diff_max_deg: 5.0,
             background: [0.02, 0.02, 0.025, 1.0],
             lines: None,
@@ -1043,6 +1047,8 @@ impl Renderer {
                 let mut m = p.material_uniform;
                 m.view = hv.debug_id();
                 m.flags |= u32::from(options.flip_green) | (u32::from(options.two_channel) << 1);
+                // glTF's normalTexture.scale, times the viewer's multiplier.
+                m.normal_scale *= options.normal_scale;
                 m.diff_max_deg = options.diff_max_deg;
                 self.queue
                     .write_buffer(&p.material, 0, bytemuck::bytes_of(&m));

@@ -157,6 +157,43 @@ fn flat_normal_map_renders_like_no_normal_map() {
 }
 
 #[test]
+fn normal_scale_zero_removes_the_map_and_one_keeps_it() {
+    // The multiplier scales the decoded texel's x and y: at 0 a tilted map renders like no
+    // map, at 1 exactly as without the option.
+    let mut r = renderer();
+    let tilted = quad_scene(Some(Vec3::new(0.5, 0.3, 0.81)), false);
+    let scaled = |r: &mut Renderer, scene: &Scene, normal_scale| {
+        render(
+            r,
+            scene,
+            UploadOptions::default(),
+            RenderOptions {
+                normal_scale,
+                ..Default::default()
+            },
+            oblique,
+            64,
+        )
+    };
+    let zero = scaled(&mut r, &tilted, 0.0);
+    let none = scaled(&mut r, &quad_scene(None, false), 1.0);
+    let (max, _, _) = diff(&zero, &none, 0);
+    assert!(max <= 1, "scale 0 vs no map: max {max}");
+    let one = scaled(&mut r, &tilted, 1.0);
+    let default = render(
+        &mut r,
+        &tilted,
+        UploadOptions::default(),
+        RenderOptions::default(),
+        oblique,
+        64,
+    );
+    assert_eq!(one, default);
+    let (max_map, _, _) = diff(&one, &none, 0);
+    assert!(max_map > 20, "the tilted map should show: {max_map}");
+}
+
+#[test]
 fn map_tilted_toward_the_eye_brightens() {
     // The camera sits on the +X side, so tilting the texel normal toward +X (= T) turns the
     // surface toward the eye-light: brighter. Tilting it toward −X: darker.
