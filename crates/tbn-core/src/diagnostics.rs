@@ -187,6 +187,13 @@ pub struct PrimitiveDiagnostics {
     /// serialised (`uv_seam_edges` is the count).
     #[cfg_attr(feature = "serde", serde(skip))]
     pub seam_edges: Vec<(u32, u8)>,
+    /// Per triangle: its UV island, numbered 0.. in order of first triangle (empty without
+    /// UVs). Not serialised.
+    #[cfg_attr(feature = "serde", serde(skip))]
+    pub triangle_island: Vec<u32>,
+    /// Per island: whether its UVs are mirrored (negative orientation). Not serialised.
+    #[cfg_attr(feature = "serde", serde(skip))]
+    pub island_mirrored: Vec<bool>,
     /// UV islands.
     pub islands: Islands,
     /// Triangles with zero 3D area.
@@ -277,6 +284,8 @@ pub fn examine(
         boundary_edges: 0,
         uv_seam_edges: 0,
         seam_edges: Vec::new(),
+        triangle_island: Vec::new(),
+        island_mirrored: Vec::new(),
         islands: Islands::default(),
         degenerate_triangles: 0,
         zero_uv_area_triangles: 0,
@@ -386,14 +395,20 @@ pub fn examine(
     d.uv_seam_edges = seams.len();
 
     if uvs.is_some() {
-        let mut roots = std::collections::BTreeSet::new();
+        // Island numbers in order of each island's first triangle.
+        let mut number = std::collections::HashMap::new();
+        d.triangle_island = Vec::with_capacity(tri_count);
         for t in 0..tri_count as u32 {
             let root = islands.find(t);
-            if roots.insert(root) && orientation[root as usize] < 0 {
-                d.islands.mirrored += 1;
-            }
+            let next = number.len() as u32;
+            let k = *number.entry(root).or_insert_with(|| {
+                d.island_mirrored.push(orientation[root as usize] < 0);
+                next
+            });
+            d.triangle_island.push(k);
         }
-        d.islands.count = roots.len();
+        d.islands.count = number.len();
+        d.islands.mirrored = d.island_mirrored.iter().filter(|&&m| m).count();
         let flipped: Vec<u32> = (0..tri_count)
             .filter(|&t| same_side[t] == 0 && other_side[t] >= 2)
             .map(|t| t as u32)

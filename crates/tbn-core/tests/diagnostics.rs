@@ -69,6 +69,8 @@ fn uv_seam_splits_islands() {
     sides.sort_unstable();
     assert_eq!(sides, vec![(0, 2), (1, 0)]);
     assert_eq!(d.islands.count, 2);
+    assert_eq!(d.triangle_island, vec![0, 1]);
+    assert_eq!(d.island_mirrored, vec![false, false]);
     assert_eq!(d.boundary_edges, 4);
 }
 

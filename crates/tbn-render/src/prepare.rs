@@ -32,6 +32,45 @@ pub(crate) struct PreparedPrimitive {
     pub(crate) material: MaterialUniform,
 }
 
+/// One placed primitive of a scene, in upload order (the order [`crate::LineOptions`]'s
+/// `primitive` counts in).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Placed {
+    /// Mesh index in [`Scene::meshes`].
+    pub mesh: usize,
+    /// Position in that mesh's `primitives` (not the file's index).
+    pub slot: usize,
+    /// Model-to-world transform.
+    pub transform: Mat4,
+}
+
+/// The placed primitives of a scene in upload order: every instance's mesh primitives, or
+/// every mesh at the origin when the scene has no instances.
+pub fn placed_primitives(scene: &Scene) -> Vec<Placed> {
+    let instances: Vec<(usize, Mat4)> = if scene.instances.is_empty() {
+        (0..scene.meshes.len())
+            .map(|m| (m, Mat4::IDENTITY))
+            .collect()
+    } else {
+        scene
+            .instances
+            .iter()
+            .map(|i| (i.mesh, i.transform))
+            .collect()
+    };
+    instances
+        .into_iter()
+        .flat_map(|(mesh, transform)| {
+            let n = scene.meshes.get(mesh).map_or(0, |m| m.primitives.len());
+            (0..n).map(move |slot| Placed {
+                mesh,
+                slot,
+                transform,
+            })
+        })
+        .collect()
+}
+
 /// A scene prepared on the CPU for [`crate::Renderer::upload_prepared`]; `Send`, so it can
 /// be made on a worker thread.
 pub struct PreparedScene {
@@ -41,6 +80,8 @@ pub struct PreparedScene {
     pub bounds: Bounds,
     /// The decision made for each primitive, in upload order.
     pub decisions: Vec<Decision>,
+    /// Each uploaded primitive, in upload order: which one it is and where it is placed.
+    pub placed: Vec<Placed>,
     /// Largest per-vertex method difference found, degrees.
     pub max_diff_deg: f32,
 }
@@ -59,22 +100,17 @@ pub fn prepare(scene: &Scene, options: &UploadOptions) -> Result<PreparedScene, 
     let mut decisions = Vec::new();
     let mut points = Vec::new();
     let mut max_diff = 0.0f32;
-    let instances: Vec<(usize, Mat4)> = if scene.instances.is_empty() {
-        (0..scene.meshes.len())
-            .map(|m| (m, Mat4::IDENTITY))
-            .collect()
-    } else {
-        scene
-            .instances
-            .iter()
-            .map(|i| (i.mesh, i.transform))
-            .collect()
-    };
-    for (mesh_index, transform) in instances {
-        let Some(mesh) = scene.meshes.get(mesh_index) else {
-            continue;
-        };
-        for mp in &mesh.primitives {
+    let placed = placed_primitives(scene);
+    for place in &placed {
+        let transform = place.transform;
+        {
+            let Some(mp) = scene
+                .meshes
+                .get(place.mesh)
+                .and_then(|m| m.primitives.get(place.slot))
+            else {
+                continue;
+            };
             let prim = &mp.primitive;
             let material = scene.material_of(prim);
             let normal_texture = material.and_then(|m| m.normal_texture);
@@ -207,6 +243,7 @@ pub fn prepare(scene: &Scene, options: &UploadOptions) -> Result<PreparedScene, 
         textures: textures_out,
         bounds: Bounds::of(points),
         decisions,
+        placed,
         max_diff_deg: max_diff,
     })
 }

@@ -391,6 +391,8 @@ pub struct GpuScene {
     pub decisions: Vec<Decision>,
     /// Largest per-vertex method difference found, degrees (for the heat scale).
     pub max_diff_deg: f32,
+    /// Each primitive, in upload order.
+    pub placed: Vec<crate::Placed>,
 }
 
 /// An offscreen colour + depth target.
@@ -903,6 +905,7 @@ impl Renderer {
             bounds: prepared.bounds,
             decisions: prepared.decisions.clone(),
             max_diff_deg: prepared.max_diff_deg,
+            placed: prepared.placed.clone(),
         }
     }
 
