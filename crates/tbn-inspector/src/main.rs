@@ -3,7 +3,7 @@
 //! Exit codes: 0 clean, 1 findings, 2 error.
 
 mod check;
-mod gui;
+
 mod render;
 mod tangents;
 
@@ -32,9 +32,10 @@ struct Cli {
     /// Window size, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x800")]
     size: String,
-    /// The inspector's first view (lit, compare, tangent, … as for `tbn render`).
-    #[arg(long, default_value = "lit")]
-    view: String,
+    /// The inspector's first view (lit, compare, tangent, … as for `tbn render`); default:
+    /// the view of the last session.
+    #[arg(long)]
+    view: Option<String>,
     /// Start with T/B/N lines on, for every N-th vertex.
     #[arg(long, value_name = "N")]
     lines: Option<usize>,
@@ -158,14 +159,16 @@ fn main() -> ExitCode {
     let mut out = std::io::stdout().lock();
     let Some(command) = cli.command else {
         let result = render::parse_size(&cli.size).and_then(|size| {
-            let view = tbn_render::View::from_name(&cli.view).ok_or_else(|| {
-                anyhow::anyhow!(
-                    "--view {}: expected one of {}",
-                    cli.view,
-                    tbn_render::View::ALL.map(tbn_render::View::name).join(", ")
-                )
-            })?;
-            gui::run(gui::Launch {
+            let view = match &cli.view {
+                None => None,
+                Some(name) => Some(tbn_render::View::from_name(name).ok_or_else(|| {
+                    anyhow::anyhow!(
+                        "--view {name}: expected one of {}",
+                        tbn_render::View::ALL.map(tbn_render::View::name).join(", ")
+                    )
+                })?),
+            };
+            tbn_inspector::gui::run(tbn_inspector::gui::Launch {
                 file: cli.file,
                 screenshot: cli.screenshot,
                 size,

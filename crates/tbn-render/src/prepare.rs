@@ -82,7 +82,7 @@ pub struct PreparedScene {
     pub decisions: Vec<Decision>,
     /// Each uploaded primitive, in upload order: which one it is and where it is placed.
     pub placed: Vec<Placed>,
-    /// Largest per-vertex method difference found, degrees.
+    /// Largest per-vertex method difference where the signs agree, degrees.
     pub max_diff_deg: f32,
 }
 
@@ -177,7 +177,13 @@ pub fn prepare(scene: &Scene, options: &UploadOptions) -> Result<PreparedScene, 
                             if a.w != b.w { 180.0 } else { ang }
                         })
                         .collect();
-                    max_diff = d.iter().copied().fold(max_diff, f32::max);
+                    // Sign mismatches (180°) saturate the scale anyway: the top of the
+                    // scale is the largest angle where the signs agree.
+                    max_diff = d
+                        .iter()
+                        .copied()
+                        .filter(|&x| x < 180.0)
+                        .fold(max_diff, f32::max);
                     Some(d)
                 }
                 _ => None,

@@ -389,7 +389,8 @@ pub struct GpuScene {
     pub bounds: Bounds,
     /// The decision made for each primitive, in upload order, for reporting.
     pub decisions: Vec<Decision>,
-    /// Largest per-vertex method difference found, degrees (for the heat scale).
+    /// Largest per-vertex method difference where the signs agree, degrees (for the heat
+    /// scale; sign mismatches count as 180° and saturate it).
     pub max_diff_deg: f32,
     /// Each primitive, in upload order.
     pub placed: Vec<crate::Placed>,

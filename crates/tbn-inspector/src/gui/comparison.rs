@@ -1,0 +1,268 @@
+//! Method comparison: per-corner angles between tangent method A (or the tangents as
+//! loaded) and reference B on every primitive with UVs, their statistics and a histogram.
+//! The numbers are computed on a background thread; the method-diff view shows the same
+//! angles per vertex in 3D.
+
+use eframe::egui;
+use tbn_core::diagnostics::{AngleStats, angle_deg};
+use tbn_core::{Scene, TangentMethod};
+
+use super::Inspector;
+use super::jobs::{Job, Poll};
+
+/// The methods offered, with the names the UI and the settings use.
+pub(crate) const METHODS: [(TangentMethod, &str); 7] = [
+    (TangentMethod::MikkTSpace, "mikktspace"),
+    (TangentMethod::MikkTSpaceReference, "mikktspace-reference"),
+    (TangentMethod::Seed, "seed"),
+    (
+        TangentMethod::Lengyel(tbn_core::FaceWeighting::Uniform),
+        "lengyel uniform",
+    ),
+    (
+        TangentMethod::Lengyel(tbn_core::FaceWeighting::Area),
+        "lengyel area",
+    ),
+    (
+        TangentMethod::Lengyel(tbn_core::FaceWeighting::Angle),
+        "lengyel angle",
+    ),
+    (TangentMethod::Basis, "basis"),
+];
+
+/// The name of A's "as loaded" choice.
+const AS_LOADED: &str = "as loaded (stored or policy)";
+
+/// Upper bounds (degrees) of the histogram's bins; the last is 180° (sign mismatches).
+pub(crate) const BINS: [f32; 6] = [0.01, 0.1, 1.0, 5.0, 30.0, 180.0];
+
+/// A method's name; `None` is "as loaded".
+pub(crate) fn method_name(m: Option<TangentMethod>) -> &'static str {
+    match m {
+        None => AS_LOADED,
+        Some(m) => METHODS.iter().find(|x| x.0 == m).map_or("?", |x| x.1),
+    }
+}
+
+/// The method of a name from [`method_name`]; `None` for "as loaded" and unknown names.
+pub(crate) fn method_from_name(name: &str) -> Option<TangentMethod> {
+    METHODS.iter().find(|x| x.1 == name).map(|x| x.0)
+}
+
+/// One primitive's comparison.
+#[derive(Clone, Debug)]
+pub(crate) struct ComparisonRow {
+    /// "mesh m primitive p".
+    pub(crate) label: String,
+    pub(crate) stats: AngleStats,
+    /// Corners per [`BINS`] bin (w mismatches count as 180°).
+    pub(crate) histogram: [usize; 6],
+}
+
+/// What a comparison was made for: (scene generation, A, B).
+pub(crate) type ComparisonKey = (u64, Option<TangentMethod>, TangentMethod);
+
+/// Per-corner angles between A and B on every primitive that has UVs. A primitive where
+/// either method fails is left out.
+pub(crate) fn compare(
+    scene: &Scene,
+    a: Option<TangentMethod>,
+    b: TangentMethod,
+) -> Vec<ComparisonRow> {
+    let mut out = Vec::new();
+    for (m, p) in scene.primitives() {
+        let prim = &p.primitive;
+        if prim.uv_sets.is_empty() {
+            continue;
+        }
+        let a_frames: Option<Vec<glam::Vec4>> = match a {
+            None => {
+                let d =
+                    tbn_core::policy::decide(scene, prim, tbn_core::policy::TangentPolicy::Auto);
+                match tbn_core::policy::resolve(prim, &d) {
+                    Ok(tbn_core::policy::Resolved::Stored(t)) => {
+                        Some(prim.indices.iter().map(|&i| t[i as usize]).collect())
+                    }
+                    Ok(tbn_core::policy::Resolved::Generated(f)) => {
+                        Some((0..prim.indices.len()).map(|c| f.corner(c)).collect())
+                    }
+                    _ => None,
+                }
+            }
+            Some(method) => tbn_core::generate(prim, &tbn_core::TangentOptions::new(method))
+                .ok()
+                .map(|f| (0..prim.indices.len()).map(|c| f.corner(c)).collect()),
+        };
+        let Some(a) = a_frames else { continue };
+        let Ok(bf) = tbn_core::generate(prim, &tbn_core::TangentOptions::new(b)) else {
+            continue;
+        };
+        let stats = AngleStats::per_corner(a.len(), |c| a[c], |c| bf.corner(c));
+        let mut histogram = [0usize; 6];
+        for (c, t) in a.iter().enumerate() {
+            let bt = bf.corner(c);
+            let deg = if t.w.signum() != bt.w.signum() {
+                180.0
+            } else {
+                angle_deg(t.truncate(), bt.truncate())
+            };
+            let k = BINS
+                .iter()
+                .position(|&edge| deg < edge)
+                .unwrap_or(BINS.len() - 1);
+            histogram[k] += 1;
+        }
+        out.push(ComparisonRow {
+            label: format!("mesh {m} primitive {}", p.index),
+            stats,
+            histogram,
+        });
+    }
+    out
+}
+
+impl Inspector {
+    /// The comparison's key for the current state.
+    pub(crate) fn comparison_key(&self) -> ComparisonKey {
+        (self.generation, self.settings.cmp_a, self.settings.cmp_b)
+    }
+
+    /// Starts the comparison for the current state unless it is there or running, and
+    /// takes a finished one.
+    pub(crate) fn update_comparison(&mut self, ctx: &egui::Context) {
+        let key = self.comparison_key();
+        if let Some((k, polled)) = self.cmp_job.as_ref().map(|(k, job)| (*k, job.poll())) {
+            match polled {
+                Poll::Pending => return,
+                Poll::Done(rows) => {
+                    self.cmp_result = Some((k, rows));
+                    self.cmp_job = None;
+                }
+                Poll::Lost => {
+                    self.error = Some("the method comparison failed".to_owned());
+                    self.cmp_result = Some((k, Vec::new()));
+                    self.cmp_job = None;
+                }
+            }
+        }
+        if self.cmp_result.as_ref().is_none_or(|(k, _)| *k != key) {
+            let scene = self.scene.clone();
+            let (_, a, b) = key;
+            let what = format!("comparing {} with {}", method_name(a), method_name(Some(b)));
+            self.cmp_job = Some((key, Job::spawn(what, ctx, move || compare(&scene, a, b))));
+        }
+    }
+
+    pub(crate) fn comparison_ui(&mut self, ui: &mut egui::Ui) {
+        ui.heading("Method comparison");
+        let s = &mut self.settings;
+        egui::ComboBox::from_label("A")
+            .selected_text(method_name(s.cmp_a))
+            .show_ui(ui, |ui| {
+                ui.selectable_value(&mut s.cmp_a, None, method_name(None));
+                for (m, name) in METHODS {
+                    ui.selectable_value(&mut s.cmp_a, Some(m), name);
+                }
+            });
+        egui::ComboBox::from_label("B (reference)")
+            .selected_text(method_name(Some(s.cmp_b)))
+            .show_ui(ui, |ui| {
+                for (m, name) in METHODS {
+                    ui.selectable_value(&mut s.cmp_b, m, name);
+                }
+            });
+        ui.label("The method-diff view shows the angle per vertex in 3D (A drawn, against B).");
+        self.update_comparison(ui.ctx());
+        if let Some((_, job)) = &self.cmp_job {
+            ui.horizontal(|ui| {
+                ui.spinner();
+                ui.label(job.label());
+            });
+        }
+        let Some((key, rows)) = &self.cmp_result else {
+            return;
+        };
+        if *key != self.comparison_key() {
+            ui.weak("(previous methods' numbers until the new ones are ready)");
+        }
+        if rows.is_empty() {
+            ui.label("No primitive with UVs to compare.");
+        }
+        for row in rows {
+            let s = &row.stats;
+            ui.strong(&row.label);
+            ui.label(format!(
+                "{} corners: w differs on {}; angle median {:.4}°, p99 {:.4}°, max {:.4}°; {:.1} % within 0.01°",
+                s.corners,
+                s.w_mismatches,
+                s.median_deg,
+                s.p99_deg,
+                s.max_deg,
+                100.0 * s.within_0_01_deg
+            ));
+            histogram(ui, &row.histogram);
+        }
+    }
+}
+
+/// Corners per angle bin as bars, log-free and labelled by bin edge.
+fn histogram(ui: &mut egui::Ui, hist: &[usize; 6]) {
+    let (rect, _) = ui.allocate_exact_size(
+        egui::vec2(ui.available_width().min(360.0), 60.0),
+        egui::Sense::hover(),
+    );
+    let painter = ui.painter_at(rect);
+    let max = hist.iter().copied().max().unwrap_or(1).max(1) as f32;
+    let bw = rect.width() / hist.len() as f32;
+    for (k, &n) in hist.iter().enumerate() {
+        let hgt = (n as f32 / max) * (rect.height() - 14.0);
+        let x0 = rect.left() + k as f32 * bw;
+        let bar = egui::Rect::from_min_max(
+            egui::pos2(x0 + 2.0, rect.bottom() - 14.0 - hgt),
+            egui::pos2(x0 + bw - 2.0, rect.bottom() - 14.0),
+        );
+        painter.rect_filled(bar, 0.0, egui::Color32::from_rgb(90, 150, 230));
+        painter.text(
+            egui::pos2(x0 + bw / 2.0, rect.bottom()),
+            egui::Align2::CENTER_BOTTOM,
+            format!("<{}°", BINS[k]),
+            egui::FontId::proportional(9.0),
+            egui::Color32::GRAY,
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_round_trip() {
+        for (m, name) in METHODS {
+            assert_eq!(method_from_name(method_name(Some(m))), Some(m), "{name}");
+        }
+        assert_eq!(method_from_name(method_name(None)), None);
+    }
+
+    #[test]
+    fn a_method_against_itself_is_exact_and_seed_is_not() {
+        let scene = tbn_render::default_scene();
+        let same = compare(
+            &scene,
+            Some(TangentMethod::MikkTSpace),
+            TangentMethod::MikkTSpace,
+        );
+        assert_eq!(same.len(), 2);
+        for row in &same {
+            assert_eq!(row.stats.max_deg, 0.0, "{}", row.label);
+            assert_eq!(row.stats.w_mismatches, 0);
+            assert_eq!(row.histogram[0], row.stats.corners);
+        }
+        // The seed's w is −1 everywhere: on the torus (positive UV orientation) every corner
+        // mismatches MikkTSpace's w = +1 and lands in the 180° bin.
+        let seed = compare(&scene, Some(TangentMethod::Seed), TangentMethod::MikkTSpace);
+        let mismatched: usize = seed.iter().map(|r| r.stats.w_mismatches).sum();
+        assert!(mismatched > 0);
+        assert!(seed.iter().all(|r| r.histogram[5] == r.stats.w_mismatches));
+    }
+}

@@ -1,0 +1,419 @@
+//! The 3D viewport: `tbn-render` draws into its own colour + depth targets on egui's wgpu
+//! device and the result is composited as an egui image (the live comparison as two
+//! targets split at a draggable line). Orbit with the left button, pan with the right or
+//! middle button (or shift + left), zoom with the wheel, double-click to fit the scene;
+//! a click picks. Uploads are prepared on a background thread and only turned into GPU
+//! buffers here.
+
+use eframe::egui;
+use eframe::egui_wgpu::RenderState;
+use glam::{Mat4, Vec3};
+use tbn_core::TangentMethod;
+use tbn_render::{
+    Bounds, Camera, GpuScene, PreparedScene, RenderOptions, RenderTarget, Renderer, View,
+};
+
+use super::Inspector;
+use super::jobs::{Job, Poll};
+
+/// What an upload was prepared for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct UploadKey {
+    pub(crate) generation: u64,
+    pub(crate) all_tangents: bool,
+    pub(crate) method: Option<TangentMethod>,
+    pub(crate) diff_against: Option<TangentMethod>,
+}
+
+/// The renderer on egui's device and what it has uploaded.
+pub(crate) struct Viewport {
+    pub(crate) renderer: Renderer,
+    pub(crate) gpu: Option<(UploadKey, GpuScene)>,
+    pub(crate) target: Option<(RenderTarget, egui::TextureId)>,
+    /// The "without normal mapping" half of the live comparison.
+    pub(crate) flat: Option<(RenderTarget, egui::TextureId)>,
+    pub(crate) job: Option<(UploadKey, Job<Result<PreparedScene, String>>)>,
+}
+
+impl Viewport {
+    /// A viewport drawing with egui's device.
+    pub(crate) fn new(state: &RenderState) -> Self {
+        Viewport {
+            renderer: Renderer::from_device(state.device.clone(), state.queue.clone()),
+            gpu: None,
+            target: None,
+            flat: None,
+            job: None,
+        }
+    }
+}
+
+/// The orbit camera's state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Orbit {
+    pub(crate) yaw: f32,
+    pub(crate) pitch: f32,
+    /// Distance in bounding radii of the focus.
+    pub(crate) distance: f32,
+    /// What to orbit around: the scene, or elements framed from the diagnostics.
+    pub(crate) focus: Option<Bounds>,
+    /// World-space offset of the orbit centre.
+    pub(crate) pan: Vec3,
+}
+
+impl Default for Orbit {
+    fn default() -> Self {
+        Orbit {
+            yaw: 30f32.to_radians(),
+            pitch: 20f32.to_radians(),
+            distance: 2.8,
+            focus: None,
+            pan: Vec3::ZERO,
+        }
+    }
+}
+
+impl Orbit {
+    /// The camera for a scene with bounds `scene`; near and far always enclose the whole
+    /// scene, also when the orbit is focused on a few triangles.
+    pub(crate) fn camera(&self, scene: Bounds) -> Camera {
+        let focus = self.focus.unwrap_or(scene);
+        let mut c = Camera::orbit(focus, self.yaw, self.pitch, self.distance);
+        c.eye += self.pan;
+        c.target += self.pan;
+        let d = (c.eye - scene.center()).length();
+        let r = scene.radius();
+        c.near = (d - r).max(1e-3 * (c.eye - c.target).length()).max(1e-6);
+        c.far = (d + r).max(c.near * 2.0);
+        c
+    }
+}
+
+/// Makes `slot` a `w`×`h` target registered with egui (re-registering the same texture id
+/// when it is resized).
+fn fit_target(
+    slot: &mut Option<(RenderTarget, egui::TextureId)>,
+    renderer: &Renderer,
+    state: &RenderState,
+    w: u32,
+    h: u32,
+) {
+    if slot
+        .as_ref()
+        .is_some_and(|(t, _)| t.width == w && t.height == h)
+    {
+        return;
+    }
+    let target = renderer.target(w, h);
+    let view = target.display_view();
+    let mut egui_renderer = state.renderer.write();
+    let filter = eframe::wgpu::FilterMode::Linear;
+    let id = match slot.take() {
+        Some((_, id)) => {
+            egui_renderer.update_egui_texture_from_wgpu_texture(&state.device, &view, filter, id);
+            id
+        }
+        None => egui_renderer.register_native_texture(&state.device, &view, filter),
+    };
+    *slot = Some((target, id));
+}
+
+/// Projects a world point to the screen rectangle; `None` behind the camera.
+fn project(view_proj: Mat4, rect: egui::Rect, p: Vec3) -> Option<egui::Pos2> {
+    let clip = view_proj * p.extend(1.0);
+    if clip.w <= 0.0 {
+        return None;
+    }
+    let ndc = clip.truncate() / clip.w;
+    Some(egui::pos2(
+        rect.left() + (ndc.x * 0.5 + 0.5) * rect.width(),
+        rect.top() + (0.5 - ndc.y * 0.5) * rect.height(),
+    ))
+}
+
+impl Inspector {
+    /// The upload the current state needs.
+    pub(crate) fn upload_key(&self) -> UploadKey {
+        let diff = self.settings.view == View::MethodDiff;
+        UploadKey {
+            generation: self.generation,
+            all_tangents: self.settings.view.needs_tangents() || self.settings.lines_on,
+            // The method-diff view draws A against B; the other views the tangents as loaded.
+            method: if diff { self.settings.cmp_a } else { None },
+            diff_against: diff.then_some(self.settings.cmp_b),
+        }
+    }
+
+    /// Starts preparing the needed upload in the background, and uploads a finished one.
+    pub(crate) fn update_upload(&mut self, ctx: &egui::Context) {
+        let key = self.upload_key();
+        let Some(vp) = &mut self.viewport else { return };
+        if let Some((k, polled)) = vp.job.as_ref().map(|(k, job)| (*k, job.poll())) {
+            match polled {
+                Poll::Pending => {}
+                Poll::Done(Ok(prepared)) => {
+                    let gpu = vp.renderer.upload_prepared(&prepared);
+                    vp.gpu = Some((k, gpu));
+                    vp.job = None;
+                }
+                Poll::Done(Err(e)) => {
+                    self.error = Some(format!("cannot prepare the scene for drawing: {e}"));
+                    // Remember the failure so it is not retried every frame.
+                    vp.job = None;
+                    self.failed_upload = Some(k);
+                }
+                Poll::Lost => {
+                    self.error = Some("preparing the scene for drawing failed".to_owned());
+                    vp.job = None;
+                    self.failed_upload = Some(k);
+                }
+            }
+        }
+        let have = vp.gpu.as_ref().map(|(k, _)| *k);
+        let running = vp.job.as_ref().map(|(k, _)| *k);
+        if have != Some(key) && running.is_none() && self.failed_upload != Some(key) {
+            let scene = self.scene.clone();
+            let options = tbn_render::UploadOptions {
+                method: key.method,
+                all_tangents: key.all_tangents,
+                explicit_bitangents: false,
+                diff_against: key.diff_against,
+            };
+            let what = if key.diff_against.is_some() {
+                "computing the method difference"
+            } else {
+                "preparing tangents and textures"
+            };
+            let job = Job::spawn(what, ctx, move || {
+                tbn_render::prepare(&scene, &options).map_err(|e| e.to_string())
+            });
+            vp.job = Some((key, job));
+        }
+    }
+
+    pub(crate) fn view_3d(&mut self, ui: &mut egui::Ui, state: Option<&RenderState>) {
+        let Some(state) = state else {
+            ui.label("No wgpu render state: the 3D view needs eframe's wgpu renderer.");
+            return;
+        };
+        if self.viewport.is_none() {
+            self.viewport = Some(Viewport::new(state));
+        }
+        self.update_upload(ui.ctx());
+        let size = ui.available_size();
+        let ppp = ui.ctx().pixels_per_point();
+        let (w, h) = (
+            ((size.x * ppp) as u32).clamp(16, 8192),
+            ((size.y * ppp) as u32).clamp(16, 8192),
+        );
+        let view = self.settings.view;
+        let live_compare = view == View::Compare;
+        let lines = self.settings.lines_on.then(|| {
+            let only = self
+                .lines_only_picked
+                .then(|| self.pick.as_ref().map(|p| p.placed))
+                .flatten();
+            self.settings.line_options(only)
+        });
+        let Some(vp) = &mut self.viewport else { return };
+        let Some((_, gpu)) = &vp.gpu else {
+            ui.centered_and_justified(|ui| {
+                ui.horizontal(|ui| {
+                    ui.spinner();
+                    ui.label(
+                        vp.job
+                            .as_ref()
+                            .map_or("waiting for the scene".to_owned(), |(_, j)| j.label()),
+                    );
+                });
+            });
+            return;
+        };
+        fit_target(&mut vp.target, &vp.renderer, state, w, h);
+        if live_compare {
+            fit_target(&mut vp.flat, &vp.renderer, state, w, h);
+        }
+        let camera = self.orbit.camera(gpu.bounds);
+        let options = RenderOptions {
+            // The live comparison renders both halves full size and splits them on screen.
+            view: if live_compare { View::Lit } else { view },
+            flip_green: self.settings.flip_green,
+            two_channel: self.settings.two_channel,
+            normal_scale: self.settings.normal_scale,
+            lines,
+            diff_max_deg: self
+                .settings
+                .diff_top_deg
+                .unwrap_or(gpu.max_diff_deg)
+                .clamp(0.001, 180.0),
+            ..Default::default()
+        };
+        let Some((target, id)) = &vp.target else {
+            return;
+        };
+        vp.renderer.render(gpu, &camera, &options, target);
+        let response = ui.add(egui::Image::new((*id, size)).sense(egui::Sense::click_and_drag()));
+        response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Image, true, "3D view"));
+        let rect = response.rect;
+        if live_compare && let Some((flat, flat_id)) = &vp.flat {
+            let flat_options = RenderOptions {
+                view: View::LitFlat,
+                ..options
+            };
+            vp.renderer.render(gpu, &camera, &flat_options, flat);
+            let x = rect.left() + rect.width() * self.settings.split;
+            let left = egui::Rect::from_min_max(rect.min, egui::pos2(x, rect.max.y));
+            ui.painter().image(
+                *flat_id,
+                left,
+                egui::Rect::from_min_max(
+                    egui::pos2(0.0, 0.0),
+                    egui::pos2(self.settings.split, 1.0),
+                ),
+                egui::Color32::WHITE,
+            );
+            ui.painter().line_segment(
+                [egui::pos2(x, rect.top()), egui::pos2(x, rect.bottom())],
+                egui::Stroke::new(2.0, egui::Color32::from_rgb(240, 240, 240)),
+            );
+            let font = egui::FontId::proportional(13.0);
+            ui.painter().text(
+                rect.left_top() + egui::vec2(8.0, 8.0),
+                egui::Align2::LEFT_TOP,
+                "without normal map",
+                font.clone(),
+                egui::Color32::WHITE,
+            );
+            ui.painter().text(
+                rect.right_top() + egui::vec2(-8.0, 8.0),
+                egui::Align2::RIGHT_TOP,
+                "with normal map",
+                font,
+                egui::Color32::WHITE,
+            );
+        }
+        if view == View::MethodDiff {
+            ui.painter().text(
+                rect.left_top() + egui::vec2(8.0, 8.0),
+                egui::Align2::LEFT_TOP,
+                format!(
+                    "angle of {} to {}: black 0°, then red, yellow, white at {:.3}° and above; w differs = 180°",
+                    super::comparison::method_name(self.settings.cmp_a),
+                    super::comparison::method_name(Some(self.settings.cmp_b)),
+                    options.diff_max_deg
+                ),
+                egui::FontId::proportional(13.0),
+                egui::Color32::WHITE,
+            );
+        }
+        let view_proj = camera.projection(rect.width() / rect.height().max(1.0)) * camera.view();
+        // The picked triangle and the framed diagnostics' elements, outlined.
+        let painter = ui.painter_at(rect);
+        let outline = |tri: [Vec3; 3], colour: egui::Color32| {
+            let p = tri.map(|x| project(view_proj, rect, x));
+            if let [Some(a), Some(b), Some(c)] = p {
+                painter.add(egui::Shape::closed_line(
+                    vec![a, b, c],
+                    egui::Stroke::new(2.0, colour),
+                ));
+            }
+        };
+        for tri in &self.highlight {
+            outline(*tri, egui::Color32::from_rgb(255, 0, 255));
+        }
+        if let Some(pick) = &self.pick {
+            outline(pick.corners, egui::Color32::from_rgb(0, 230, 255));
+        }
+        // Dragging near the split line moves it; elsewhere the left button orbits and the
+        // right or middle button (or shift + left) pans.
+        if response.drag_started()
+            && live_compare
+            && let Some(p) = response.interact_pointer_pos()
+        {
+            self.dragging_split =
+                (p.x - (rect.left() + rect.width() * self.settings.split)).abs() < 8.0;
+        }
+        if response.drag_stopped() {
+            self.dragging_split = false;
+        }
+        let d = response.drag_delta();
+        let shift = ui.input(|i| i.modifiers.shift);
+        let panning = response.dragged_by(egui::PointerButton::Secondary)
+            || response.dragged_by(egui::PointerButton::Middle)
+            || (shift && response.dragged_by(egui::PointerButton::Primary));
+        if self.dragging_split {
+            self.settings.split =
+                (self.settings.split + d.x / rect.width().max(1.0)).clamp(0.0, 1.0);
+        } else if panning {
+            // Move the orbit centre in the view plane, by the distance at the target.
+            let inv = camera.view().inverse();
+            let (right, up) = (inv.x_axis.truncate(), inv.y_axis.truncate());
+            let scale = (camera.eye - camera.target).length() * 2.0 * (22.5f32.to_radians()).tan()
+                / rect.height().max(1.0);
+            self.orbit.pan += (-right * d.x + up * d.y) * scale;
+        } else if response.dragged_by(egui::PointerButton::Primary) {
+            self.orbit.yaw -= d.x * 0.01;
+            self.orbit.pitch = (self.orbit.pitch + d.y * 0.01).clamp(-1.5, 1.5);
+        }
+        if response.hovered() {
+            let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+            self.orbit.distance = (self.orbit.distance * (1.0 - scroll * 0.002)).clamp(0.05, 50.0);
+        }
+        if response.double_clicked() {
+            self.fit_scene();
+        } else if response.clicked()
+            && let Some(p) = response.interact_pointer_pos()
+        {
+            let ndc = glam::Vec2::new(
+                (p.x - rect.left()) / rect.width() * 2.0 - 1.0,
+                1.0 - (p.y - rect.top()) / rect.height() * 2.0,
+            );
+            let inv = view_proj.inverse();
+            let near = inv.project_point3(ndc.extend(0.0));
+            let far = inv.project_point3(ndc.extend(1.0));
+            if let Some(dir) = (far - near).try_normalize() {
+                self.pick = super::picking::pick_at(&self.scene, &self.diagnostics, near, dir);
+            }
+        }
+    }
+
+    /// Back to the whole scene: no focus, no pan, the default distance.
+    pub(crate) fn fit_scene(&mut self) {
+        self.orbit.focus = None;
+        self.orbit.pan = Vec3::ZERO;
+        self.orbit.distance = Orbit::default().distance;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_focused_camera_still_sees_the_whole_scene_in_depth() {
+        let scene = Bounds {
+            min: Vec3::splat(-10.0),
+            max: Vec3::splat(10.0),
+        };
+        let small = Bounds {
+            min: Vec3::splat(-0.01),
+            max: Vec3::splat(0.01),
+        };
+        let orbit = Orbit {
+            focus: Some(small),
+            ..Default::default()
+        };
+        let c = orbit.camera(scene);
+        assert!((c.target - small.center()).length() < 1e-6);
+        let d = (c.eye - scene.center()).length();
+        assert!(c.near <= (d - scene.radius()).max(c.near) && c.far >= d + scene.radius() - 1e-3);
+        assert!(c.near > 0.0);
+        // The projection puts the focus in the middle of the screen.
+        let rect = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(200.0, 100.0));
+        let p = project(c.projection(2.0) * c.view(), rect, small.center()).expect("in front");
+        assert!(
+            (p.x - 100.0).abs() < 1e-3 && (p.y - 50.0).abs() < 1e-3,
+            "{p:?}"
+        );
+    }
+}

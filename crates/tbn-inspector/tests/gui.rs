@@ -1,0 +1,233 @@
+//! egui_kittest tests of the inspector: snapshots of its main states and behaviour driven by
+//! role and label.
+//!
+//! Rendering uses wgpu on the adapter egui_kittest prefers (CPU ones first, so lavapipe:
+//! llvmpipe (LLVM 15.0.6), Mesa 22.3.6, Vulkan, where `cargo xtask test` pins it). The
+//! goldens in `tests/gui_snapshots` were made there; they are compared with kittest's
+//! default tolerance (a per-pixel colour threshold of 0.6 and no failing pixel), which
+//! lavapipe meets exactly run to run. `UPDATE_SNAPSHOTS=1` rewrites them. Without a GPU
+//! adapter the tests print a notice and pass (CI installs lavapipe).
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use eframe::egui;
+use eframe::egui_wgpu::RenderState;
+use egui_kittest::kittest::Queryable;
+use egui_kittest::{Harness, SnapshotOptions};
+use tbn_inspector::gui::{Inspector, Loaded, Settings};
+
+/// A render state on the preferred (software) adapter, or `None` with a notice.
+fn render_state() -> Option<RenderState> {
+    if let Err(e) = tbn_render::Renderer::new_headless() {
+        eprintln!("skipping: {e}");
+        return None;
+    }
+    Some(egui_kittest::wgpu::create_render_state(
+        egui_kittest::wgpu::default_wgpu_setup(),
+        eframe::egui_wgpu::RendererOptions::PREDICTABLE,
+    ))
+}
+
+/// The inspector in a harness of `w` × `h` points, drawing on its own render state.
+fn harness(
+    loaded: Loaded,
+    settings: Settings,
+    w: f32,
+    h: f32,
+) -> Option<Harness<'static, Inspector>> {
+    let rs = render_state()?;
+    let ui_rs = rs.clone();
+    Some(
+        Harness::builder()
+            .with_size(egui::vec2(w, h))
+            .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(rs))
+            .build_ui_state(
+                move |ui, inspector: &mut Inspector| inspector.show(ui, Some(&ui_rs)),
+                Inspector::new(loaded, settings),
+            ),
+    )
+}
+
+/// Steps until no background work is left (at most 60 s), then a few more frames.
+fn settle(h: &mut Harness<'_, Inspector>) {
+    for _ in 0..6000 {
+        h.step();
+        if !h.state().busy() {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert!(!h.state().busy(), "still busy after 60 s");
+    h.run_steps(3);
+}
+
+fn snapshot_options() -> SnapshotOptions {
+    SnapshotOptions::new()
+        .output_path(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/gui_snapshots"))
+}
+
+fn snap(name: &str, settings: Settings, prepare: impl FnOnce(&mut Harness<'_, Inspector>)) {
+    let Some(mut h) = harness(Loaded::builtin(), settings, 900.0, 560.0) else {
+        return;
+    };
+    settle(&mut h);
+    prepare(&mut h);
+    settle(&mut h);
+    assert_eq!(h.state().error(), None);
+    h.snapshot_options(name, &snapshot_options());
+}
+
+#[test]
+fn snapshot_built_in_scene_lit() {
+    snap("builtin_lit", Settings::default(), |_| {});
+}
+
+#[test]
+fn snapshot_split_view() {
+    let settings = Settings {
+        view: tbn_render::View::Compare,
+        split: 0.4,
+        ..Default::default()
+    };
+    snap("split_view", settings, |_| {});
+}
+
+#[test]
+fn snapshot_tbn_lines() {
+    let settings = Settings {
+        lines_on: true,
+        line_every: 3,
+        line_length: 0.08,
+        ..Default::default()
+    };
+    snap("tbn_lines", settings, |_| {});
+}
+
+#[test]
+fn snapshot_texture_panel_zoomed_to_texels_with_uv_overlay() {
+    // Zoomed so a texel is 360 / 512 × 24 ≈ 17 points: arrows per texel, the UV grid over them.
+    let settings = Settings {
+        texture_panel: true,
+        texture_zoom: 24.0,
+        ..Default::default()
+    };
+    snap("texture_panel_texels", settings, |_| {});
+}
+
+#[test]
+fn snapshot_comparison_heatmap() {
+    let settings = Settings {
+        view: tbn_render::View::MethodDiff,
+        cmp_a: Some(tbn_core::TangentMethod::Basis),
+        cmp_b: tbn_core::TangentMethod::MikkTSpace,
+        ..Default::default()
+    };
+    snap("comparison_heatmap", settings, |_| {});
+}
+
+#[test]
+fn choosing_a_view_and_toggling_lines_by_label() {
+    let Some(mut h) = harness(Loaded::builtin(), Settings::default(), 1000.0, 800.0) else {
+        return;
+    };
+    settle(&mut h);
+    h.get_by_role_and_label(egui::Role::ComboBox, "View")
+        .click();
+    h.run();
+    h.get_by_label("tangent").click();
+    settle(&mut h);
+    assert_eq!(h.state().settings().view, tbn_render::View::Tangent);
+    assert!(!h.state().settings().lines_on);
+    h.get_by_label("T/B/N lines").click();
+    settle(&mut h);
+    assert!(h.state().settings().lines_on);
+    // The conventions apply live.
+    h.get_by_label("Conventions").click();
+    h.run();
+    h.get_by_label("DirectX normal map (flip green)").click();
+    h.get_by_label("Two-channel map (rebuild z)").click();
+    settle(&mut h);
+    assert!(h.state().settings().flip_green && h.state().settings().two_channel);
+    h.get_by_label_contains("Other UV origin").click();
+    settle(&mut h);
+    assert!(h.state().settings().flip_v);
+    assert_eq!(h.state().error(), None);
+}
+
+#[test]
+fn picking_a_vertex_fills_the_panel() {
+    let Some(mut h) = harness(Loaded::builtin(), Settings::default(), 1000.0, 800.0) else {
+        return;
+    };
+    settle(&mut h);
+    assert!(
+        h.query_by_label("Click the model to pick a vertex.")
+            .is_some()
+    );
+    // The middle of the view: the default camera looks at the torus's ring there.
+    let view = h.get_by_label("3D view").rect();
+    let at = view.center() + egui::vec2(view.width() * 0.18, 0.0);
+    h.hover_at(at);
+    h.drag_at(at);
+    h.step();
+    h.drop_at(at);
+    settle(&mut h);
+    let lines = h.state().picked_lines();
+    assert!(!lines.is_empty(), "nothing picked at {at:?} in {view:?}");
+    assert!(lines[0].starts_with("mesh "), "{lines:?}");
+    for prefix in [
+        "position",
+        "normal",
+        "uv0",
+        "MikkTSpace T",
+        "MikkTSpace B",
+        "UV island",
+    ] {
+        assert!(
+            lines.iter().any(|l| l.starts_with(prefix)),
+            "no {prefix} in {lines:?}"
+        );
+    }
+    // The panel shows the same lines.
+    assert!(h.query_by_label_contains("MikkTSpace T").is_some());
+}
+
+#[test]
+fn opening_a_missing_file_reports_it_and_keeps_the_scene() {
+    let Some(mut h) = harness(Loaded::builtin(), Settings::default(), 1000.0, 800.0) else {
+        return;
+    };
+    settle(&mut h);
+    let ctx = h.ctx.clone();
+    h.state_mut()
+        .open(std::path::Path::new("/nonexistent/missing.gltf"), &ctx);
+    settle(&mut h);
+    let e = h.state().error().expect("an error").to_owned();
+    assert!(e.contains("missing.gltf"), "{e}");
+    assert_eq!(h.state().title(), "built-in brick scene");
+    assert!(h.query_by_label_contains("cannot open").is_some());
+}
+
+#[test]
+fn shared_assets_open_in_the_background_and_remember_the_file() {
+    let Ok(dir) = tbn_core::shared_assets::dir() else {
+        eprintln!("shared assets not found: skipping (set TBN_ASSETS)");
+        return;
+    };
+    let file = dir.join("NormalTangentMirrorTest/glTF-Binary/NormalTangentMirrorTest.glb");
+    if !file.exists() {
+        eprintln!("{} not found: skipping (set TBN_ASSETS)", file.display());
+        return;
+    }
+    let Some(mut h) = harness(Loaded::builtin(), Settings::default(), 1000.0, 800.0) else {
+        return;
+    };
+    settle(&mut h);
+    let ctx = h.ctx.clone();
+    h.state_mut().open(&file, &ctx);
+    settle(&mut h);
+    assert_eq!(h.state().error(), None);
+    assert!(h.state().title().ends_with("NormalTangentMirrorTest.glb"));
+    assert_eq!(h.state().settings().recent.first(), Some(&file));
+}
