@@ -231,3 +231,51 @@ fn shared_assets_open_in_the_background_and_remember_the_file() {
     assert!(h.state().title().ends_with("NormalTangentMirrorTest.glb"));
     assert_eq!(h.state().settings().recent.first(), Some(&file));
 }
+
+/// Every shared asset opens in the inspector with the texture panel and the T/B/N lines on,
+/// without an error; ToyCar's normal map gets the mixed-convention hint.
+#[test]
+fn every_shared_asset_opens_with_its_texture_panel() {
+    let Ok(dir) = tbn_core::shared_assets::dir() else {
+        eprintln!("shared assets not found: skipping (set TBN_ASSETS)");
+        return;
+    };
+    let files = [
+        "NormalTangentTest/glTF/NormalTangentTest.gltf",
+        "NormalTangentTest/glTF-Binary/NormalTangentTest.glb",
+        "NormalTangentMirrorTest/glTF/NormalTangentMirrorTest.gltf",
+        "NormalTangentMirrorTest/glTF-Binary/NormalTangentMirrorTest.glb",
+        "AnisotropyStrengthTest/glTF/AnisotropyStrengthTest.gltf",
+        "Avocado/glTF/Avocado.gltf",
+        "WaterBottle/glTF/WaterBottle.gltf",
+        "ToyCar/glTF/ToyCar.gltf",
+        "BoxWithSpaces/glTF/Box With Spaces.gltf",
+        "AvocadoOBJ/avocado.obj",
+        "LearnWgpuCube/cube.obj",
+    ];
+    let settings = Settings {
+        texture_panel: true,
+        lines_on: true,
+        ..Default::default()
+    };
+    let Some(mut h) = harness(Loaded::builtin(), settings, 1280.0, 800.0) else {
+        return;
+    };
+    settle(&mut h);
+    for file in files {
+        let path = dir.join(file);
+        let t0 = std::time::Instant::now();
+        let ctx = h.ctx.clone();
+        h.state_mut().open(&path, &ctx);
+        settle(&mut h);
+        eprintln!("{file}: ready in {:.2} s", t0.elapsed().as_secs_f64());
+        assert_eq!(h.state().error(), None, "{file}");
+        assert_eq!(h.state().title(), path.display().to_string());
+        if file.starts_with("ToyCar") {
+            assert!(h.query_by_label_contains("Mixed conventions").is_some());
+        }
+        if file.starts_with("NormalTangentTest") {
+            assert!(h.query_by_label_contains("Reads green-up").is_some());
+        }
+    }
+}

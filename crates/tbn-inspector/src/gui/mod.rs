@@ -17,6 +17,7 @@ mod jobs;
 mod picking;
 mod settings;
 mod texture_panel;
+mod uv_overlay;
 mod viewport;
 
 use std::collections::HashMap;
@@ -152,6 +153,8 @@ pub struct Inspector {
     textures: HashMap<(usize, bool), Decoded>,
     texture_job: Option<((u64, usize, bool), Job<DecodeResult>)>,
     texture_error: Option<((usize, bool), String)>,
+    /// The rasterised UV layout of a large primitive: (generation, mesh, slot, normal slot).
+    overlay: Option<((u64, usize, usize, bool), egui::TextureHandle)>,
     load_job: Option<Job<Result<Loaded, String>>>,
     dialog_job: Option<Job<Option<PathBuf>>>,
     open_path: String,
@@ -183,6 +186,7 @@ impl Inspector {
             textures: HashMap::new(),
             texture_job: None,
             texture_error: None,
+            overlay: None,
             load_job: None,
             dialog_job: None,
             open_path: String::new(),

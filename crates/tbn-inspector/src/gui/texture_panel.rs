@@ -10,8 +10,8 @@ use std::sync::Arc;
 use eframe::egui;
 use tbn_core::normal_map_convention::{self, GreenGuess, NormalMapHints, TILE};
 
-use super::Inspector;
 use super::jobs::{Job, Poll};
+use super::{Inspector, uv_overlay};
 
 /// A decoded image: the egui texture, its pixels, and for normal maps the convention hints.
 pub(crate) struct Decoded {
@@ -23,16 +23,17 @@ pub(crate) struct Decoded {
 /// What a decode job returns: pixels and hints, or why it failed.
 pub(crate) type DecodeResult = Result<(Arc<image::RgbaImage>, Option<NormalMapHints>), String>;
 
-/// Beyond this many triangles the UV overlay is not drawn (it is redrawn every frame).
-const MAX_OVERLAY_TRIANGLES: usize = 60_000;
+/// Above this many triangles the zoomed-out UV layout is rasterised once
+/// ([`uv_overlay`]) instead of drawn as lines every frame.
+const VECTOR_TRIANGLES: usize = 20_000;
+/// Zoomed in to at least this many points per texel, the visible triangles are drawn as
+/// lines again (few are visible then).
+const VECTOR_TEXEL_POINTS: f32 = 3.0;
+/// At most this many triangles of the picked island are filled.
+const MAX_FILLED: usize = 20_000;
 /// Texels must be at least this many points wide to get an arrow.
 const ARROW_TEXEL_POINTS: f32 = 12.0;
 
-const WHITE: egui::Color32 = egui::Color32::from_rgba_premultiplied(110, 110, 110, 110);
-const RED: egui::Color32 = egui::Color32::from_rgb(255, 60, 60);
-const YELLOW: egui::Color32 = egui::Color32::from_rgb(255, 220, 0);
-const ORANGE: egui::Color32 = egui::Color32::from_rgb(255, 140, 0);
-const SEAM: egui::Color32 = egui::Color32::from_rgb(40, 255, 120);
 const PICK: egui::Color32 = egui::Color32::from_rgb(0, 230, 255);
 const TILE_DOWN: egui::Color32 = egui::Color32::from_rgb(255, 0, 255);
 
@@ -116,6 +117,7 @@ impl Inspector {
         if !self.decode_ready(ui, image_index, normal) {
             return;
         }
+        let overlay = self.raster_overlay(ui.ctx(), mesh, slot, normal);
         let Some(decoded) = self.textures.get(&(image_index, normal)) else {
             return;
         };
@@ -207,52 +209,58 @@ impl Inspector {
                         )
                     };
                     let n_tri = prim.indices.len() / 3;
-                    if n_tri <= MAX_OVERLAY_TRIANGLES {
-                        for t in 0..n_tri {
-                            let Some(uv) = tri(t) else { continue };
-                            let v_up = uv.map(|x| convention.to_v_up(x));
-                            let area = (v_up[1] - v_up[0]).perp_dot(v_up[2] - v_up[0]);
-                            let outside = uv
-                                .iter()
-                                .any(|p| p.x < 0.0 || p.x > 1.0 || p.y < 0.0 || p.y > 1.0);
-                            let colour = if area == 0.0 {
-                                YELLOW
-                            } else if outside {
-                                ORANGE
-                            } else if area < 0.0 {
-                                RED
-                            } else {
-                                WHITE
-                            };
-                            let p = uv.map(to_screen);
-                            for k in 0..3 {
-                                painter.line_segment(
-                                    [p[k], p[(k + 1) % 3]],
-                                    egui::Stroke::new(1.0, colour),
-                                );
+                    let visible = ui.clip_rect().intersect(rect);
+                    let seen = |p: &[egui::Pos2; 3]| {
+                        let r = egui::Rect::from_points(p);
+                        r.intersects(visible)
+                    };
+                    let colour = |c: uv_overlay::Rgba| {
+                        egui::Color32::from_rgba_unmultiplied(c[0], c[1], c[2], c[3])
+                    };
+                    match &overlay {
+                        // Zoomed out on a large layout: the rasterised overlay.
+                        Some(handle) if texel < VECTOR_TEXEL_POINTS => {
+                            painter.image(
+                                handle.id(),
+                                rect,
+                                egui::Rect::from_min_max(
+                                    egui::pos2(0.0, 0.0),
+                                    egui::pos2(1.0, 1.0),
+                                ),
+                                egui::Color32::WHITE,
+                            );
+                        }
+                        // Otherwise the visible triangles as lines.
+                        _ => {
+                            for t in 0..n_tri {
+                                let Some(uv) = tri(t) else { continue };
+                                let p = uv.map(to_screen);
+                                if !seen(&p) {
+                                    continue;
+                                }
+                                let c = colour(uv_overlay::triangle_colour(uv, convention));
+                                painter.add(egui::Shape::closed_line(
+                                    p.to_vec(),
+                                    egui::Stroke::new(1.0, c),
+                                ));
+                            }
+                            // UV seams, both sides, over the triangles.
+                            if let Some(d) = diagnostics {
+                                for &(t, k) in &d.seam_edges {
+                                    let Some(uv) = tri(t as usize) else { continue };
+                                    let (a, b) = (
+                                        to_screen(uv[k as usize]),
+                                        to_screen(uv[(k as usize + 1) % 3]),
+                                    );
+                                    if egui::Rect::from_two_pos(a, b).intersects(visible) {
+                                        painter.line_segment(
+                                            [a, b],
+                                            egui::Stroke::new(2.0, colour(uv_overlay::SEAM)),
+                                        );
+                                    }
+                                }
                             }
                         }
-                        // UV seams, both sides, over the triangles.
-                        if let Some(d) = diagnostics {
-                            for &(t, k) in &d.seam_edges {
-                                let Some(uv) = tri(t as usize) else { continue };
-                                let (a, b) = (uv[k as usize], uv[(k as usize + 1) % 3]);
-                                painter.line_segment(
-                                    [to_screen(a), to_screen(b)],
-                                    egui::Stroke::new(2.0, SEAM),
-                                );
-                            }
-                        }
-                    } else {
-                        painter.text(
-                            rect.left_top() + egui::vec2(4.0, 4.0),
-                            egui::Align2::LEFT_TOP,
-                            format!(
-                                "{n_tri} triangles: UV overlay off above {MAX_OVERLAY_TRIANGLES}"
-                            ),
-                            egui::FontId::proportional(12.0),
-                            egui::Color32::WHITE,
-                        );
                     }
                     // The picked triangle and its island.
                     if let Some(pick) = &pick {
@@ -265,7 +273,7 @@ impl Inspector {
                                 .iter()
                                 .enumerate()
                                 .filter(|&(_, &i)| i == island)
-                                .take(MAX_OVERLAY_TRIANGLES)
+                                .take(MAX_FILLED)
                             {
                                 if let Some(uv) = tri(t) {
                                     painter.add(egui::Shape::convex_polygon(
@@ -299,6 +307,50 @@ impl Inspector {
             "UVs: grey = normal, red = mirrored (w = −1), yellow = zero area, orange = outside [0, 1], \
              green = UV seam, cyan = picked triangle and its island, magenta = tiles that read green-down.",
         );
+    }
+
+    /// The rasterised UV layout of a primitive with more than [`VECTOR_TRIANGLES`]
+    /// triangles (made once per scene generation, primitive and texture slot).
+    fn raster_overlay(
+        &mut self,
+        ctx: &egui::Context,
+        mesh: usize,
+        slot: usize,
+        normal: bool,
+    ) -> Option<egui::TextureHandle> {
+        let mp = self.scene.meshes.get(mesh)?.primitives.get(slot)?;
+        let prim = &mp.primitive;
+        if prim.indices.len() / 3 <= VECTOR_TRIANGLES {
+            return None;
+        }
+        let key = (self.generation, mesh, slot, normal);
+        if let Some((k, handle)) = &self.overlay
+            && *k == key
+        {
+            return Some(handle.clone());
+        }
+        let material = self.scene.material_of(prim);
+        let uv_set = material
+            .and_then(|m| {
+                if normal {
+                    m.normal_texture.map(|n| n.texture.uv_set())
+                } else {
+                    m.base_color_texture.map(|t| t.uv_set())
+                }
+            })
+            .unwrap_or(0) as usize;
+        let seams = self
+            .diagnostics
+            .iter()
+            .find(|d| d.mesh == mesh && d.primitive == mp.index)
+            .map(|d| d.seam_edges.as_slice())
+            .unwrap_or_default();
+        const SIDE: usize = 2048;
+        let pixels = uv_overlay::rasterize(prim, uv_set, seams, SIDE, SIDE);
+        let image = egui::ColorImage::from_rgba_unmultiplied([SIDE, SIDE], &pixels);
+        let handle = ctx.load_texture("uv overlay", image, egui::TextureOptions::LINEAR);
+        self.overlay = Some((key, handle.clone()));
+        Some(handle)
     }
 
     /// Starts decoding `image` unless it is decoded or decoding; true when it is ready.

@@ -1,0 +1,183 @@
+//! The UV layout of a large primitive, rasterised once into an image that the texture
+//! panel draws over the texture (tens of thousands of triangles are too many to tessellate
+//! as egui lines every frame). Edges are drawn with a DDA, one pixel wide, in the panel's
+//! colours; seams two pixels wide on top. Zoomed in, the panel draws the visible
+//! triangles as vectors instead.
+
+use glam::Vec2;
+use tbn_core::{Primitive, UvConvention};
+
+/// An RGBA colour, unpremultiplied.
+pub(crate) type Rgba = [u8; 4];
+
+/// The colour of a triangle by its UV orientation and range (see the panel's legend).
+pub(crate) fn triangle_colour(uv: [Vec2; 3], convention: UvConvention) -> Rgba {
+    let v_up = uv.map(|x| convention.to_v_up(x));
+    let area = (v_up[1] - v_up[0]).perp_dot(v_up[2] - v_up[0]);
+    let outside = uv
+        .iter()
+        .any(|p| p.x < 0.0 || p.x > 1.0 || p.y < 0.0 || p.y > 1.0);
+    if area == 0.0 {
+        [255, 220, 0, 255]
+    } else if outside {
+        [255, 140, 0, 255]
+    } else if area < 0.0 {
+        [255, 60, 60, 255]
+    } else {
+        [200, 200, 200, 150]
+    }
+}
+
+/// The seam colour.
+pub(crate) const SEAM: Rgba = [40, 255, 120, 255];
+
+/// UV to image position: x = u, y = v for top-left UVs (glTF), y = 1 − v for OBJ's.
+pub(crate) fn to_image(uv: Vec2, convention: UvConvention) -> Vec2 {
+    match convention {
+        UvConvention::TopLeft => uv,
+        UvConvention::BottomLeft => Vec2::new(uv.x, 1.0 - uv.y),
+    }
+}
+
+/// Rasterises the UV layout of `prim` (UV set `uv_set`) into a `w` × `h` RGBA image
+/// (transparent where no edge is), seams from `seams` on top. Triangles with indices or UVs
+/// out of range are skipped.
+pub(crate) fn rasterize(
+    prim: &Primitive,
+    uv_set: usize,
+    seams: &[(u32, u8)],
+    w: usize,
+    h: usize,
+) -> Vec<u8> {
+    let mut out = vec![0u8; w * h * 4];
+    let Some(uvs) = prim.uvs(uv_set) else {
+        return out;
+    };
+    let convention = prim.uv_convention;
+    let tri = |t: usize| -> Option<[Vec2; 3]> {
+        let i = prim.indices.get(3 * t..3 * t + 3)?;
+        Some([
+            *uvs.get(i[0] as usize)?,
+            *uvs.get(i[1] as usize)?,
+            *uvs.get(i[2] as usize)?,
+        ])
+    };
+    let size = Vec2::new(w as f32, h as f32);
+    let mut plot = |x: i64, y: i64, c: Rgba| {
+        if x < 0 || y < 0 || x >= w as i64 || y >= h as i64 {
+            return;
+        }
+        let k = 4 * (y as usize * w + x as usize);
+        // "Over" with the edge's alpha; coverage accumulates where edges cross.
+        let a = f32::from(c[3]) / 255.0;
+        for ch in 0..3 {
+            let d = f32::from(out[k + ch]);
+            out[k + ch] = (f32::from(c[ch]) * a + d * (1.0 - a)).round() as u8;
+        }
+        out[k + 3] = out[k + 3].max(c[3]);
+    };
+    let mut line = |a: Vec2, b: Vec2, c: Rgba, width: i64| {
+        let (a, b) = (a * size, b * size);
+        if !(a.is_finite() && b.is_finite()) {
+            return;
+        }
+        let steps = (b - a).abs().max_element().ceil().clamp(1.0, 1e5) as i64;
+        for s in 0..=steps {
+            let p = a + (b - a) * (s as f32 / steps as f32);
+            // u or v = 1 is the last pixel, not one past it.
+            let edge = |c: f32, n: f32| if c == n { n - 1.0 } else { c.floor() };
+            let (x, y) = (edge(p.x, size.x) as i64, edge(p.y, size.y) as i64);
+            for dy in 0..width {
+                for dx in 0..width {
+                    plot(x + dx, y + dy, c);
+                }
+            }
+        }
+    };
+    for t in 0..prim.indices.len() / 3 {
+        let Some(uv) = tri(t) else { continue };
+        let c = triangle_colour(uv, convention);
+        let p = uv.map(|x| to_image(x, convention));
+        for k in 0..3 {
+            line(p[k], p[(k + 1) % 3], c, 1);
+        }
+    }
+    for &(t, k) in seams {
+        let Some(uv) = tri(t as usize) else { continue };
+        let (a, b) = (uv[k as usize], uv[(k as usize + 1) % 3]);
+        line(to_image(a, convention), to_image(b, convention), SEAM, 2);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+
+    fn quad(uvs: Vec<Vec2>, convention: UvConvention) -> Primitive {
+        Primitive {
+            positions: vec![Vec3::ZERO, Vec3::X, Vec3::ONE, Vec3::Y],
+            normals: vec![Vec3::Z; 4],
+            uv_sets: vec![uvs],
+            indices: vec![0, 1, 2, 0, 2, 3],
+            uv_convention: convention,
+            ..Default::default()
+        }
+    }
+
+    fn alpha(img: &[u8], w: usize, x: usize, y: usize) -> u8 {
+        img[4 * (y * w + x) + 3]
+    }
+
+    #[test]
+    fn edges_land_on_their_pixels_and_the_inside_stays_clear() {
+        // Top-left UVs: u right, v down, like the image.
+        let uv = vec![
+            Vec2::ZERO,
+            Vec2::new(0.5, 0.0),
+            Vec2::new(0.5, 0.5),
+            Vec2::new(0.0, 0.5),
+        ];
+        let img = rasterize(&quad(uv, UvConvention::TopLeft), 0, &[], 16, 16);
+        // The top edge (v = 0) is row 0; the right edge (u = 0.5) is column 8.
+        assert!(alpha(&img, 16, 4, 0) > 0 && alpha(&img, 16, 8, 4) > 0);
+        // The diagonal passes (4, 4); (6, 2) is inside a triangle, away from every edge.
+        assert!(alpha(&img, 16, 4, 4) > 0);
+        assert_eq!(alpha(&img, 16, 6, 2), 0);
+        // Nothing beyond the layout.
+        assert_eq!(alpha(&img, 16, 12, 12), 0);
+    }
+
+    #[test]
+    fn bottom_left_uvs_are_flipped_and_mirrored_triangles_are_red() {
+        // OBJ: v up, so v = 0 is the image's bottom row. Mirrored in u: negative area.
+        let uv = vec![
+            Vec2::new(0.5, 0.0),
+            Vec2::ZERO,
+            Vec2::new(0.0, 0.5),
+            Vec2::new(0.5, 0.5),
+        ];
+        let prim = quad(uv.clone(), UvConvention::BottomLeft);
+        let img = rasterize(&prim, 0, &[], 16, 16);
+        assert!(alpha(&img, 16, 4, 15) > 0, "v = 0 on the bottom row");
+        assert_eq!(alpha(&img, 16, 4, 0), 0);
+        let c = triangle_colour([uv[0], uv[1], uv[2]], UvConvention::BottomLeft);
+        assert_eq!(c, [255, 60, 60, 255]);
+    }
+
+    #[test]
+    fn seams_are_drawn_over_the_edges_and_bad_input_is_skipped() {
+        let uv = vec![Vec2::ZERO, Vec2::X, Vec2::ONE, Vec2::Y];
+        let mut prim = quad(uv, UvConvention::TopLeft);
+        // Edge 2 of triangle 0 is the diagonal 2 → 0; a seam there is green.
+        let img = rasterize(&prim, 0, &[(0, 2), (7, 0)], 8, 8);
+        let k = 4 * (4 * 8 + 4);
+        assert_eq!(&img[k..k + 4], &SEAM);
+        // Out-of-range indices and a missing UV set draw nothing and do not panic.
+        prim.indices.push(99);
+        prim.indices.extend([99, 98]);
+        let _ = rasterize(&prim, 0, &[], 8, 8);
+        assert!(rasterize(&prim, 3, &[], 8, 8).iter().all(|&b| b == 0));
+    }
+}
