@@ -68,7 +68,7 @@ fn snapshot_options() -> SnapshotOptions {
 }
 
 fn snap(name: &str, settings: Settings, prepare: impl FnOnce(&mut Harness<'_, Inspector>)) {
-    let Some(mut h) = harness(Loaded::builtin(), settings, 900.0, 560.0) else {
+    let Some(mut h) = harness(Loaded::builtin(), settings, 1100.0, 600.0) else {
         return;
     };
     settle(&mut h);

@@ -572,8 +572,11 @@ impl Inspector {
                 _ => self.open(&path, &ctx),
             }
         }
+        // Minimum widths keep the layout from following transient content (a progress
+        // line) on the first frames; both panels can be dragged wider.
         egui::Panel::left("controls")
-            .default_size(320.0)
+            .default_size(330.0)
+            .min_size(330.0)
             .show(ui, |ui| {
                 egui::ScrollArea::vertical()
                     .id_salt("controls scroll")
@@ -581,7 +584,8 @@ impl Inspector {
             });
         if self.settings.texture_panel {
             egui::Panel::right("texture")
-                .default_size(420.0)
+                .default_size(400.0)
+                .min_size(400.0)
                 .show(ui, |ui| self.texture_ui(ui));
         }
         egui::CentralPanel::default().show(ui, |ui| {
