@@ -37,6 +37,11 @@ fn main() -> Result<()> {
         Some("snapshots") => snapshots(&root, args.iter().any(|a| a == "--accept")),
         Some("bench") => {
             prepare_gpu()?;
+            // The inspector rows time the release `tbn` binary under Xvfb.
+            cargo(
+                &root,
+                &["build", "--release", "--locked", "-p", "tbn-inspector"],
+            )?;
             let mut a = vec![
                 "run",
                 "--release",
@@ -59,7 +64,8 @@ fn main() -> Result<()> {
                  assets [--check]  write (or verify) the built-in scene's textures in assets/\n  \
                  snapshots [--accept]  list changed image and insta snapshots; accept them\n  \
                  bench [--quick] [--json PATH] [--readme]\n                \
-                 speed and accuracy of every tangent method (release build);\n                \
+                 speed and accuracy of every tangent method, the renderer's and the\n                \
+                 inspector's frame time (release build);\n                \
                  --readme rewrites the README table, the plot and the committed JSON"
             );
             bail!("unknown or missing command")

@@ -38,6 +38,107 @@ pub struct Results {
     /// adapter).
     #[serde(default)]
     pub render: Option<RenderBench>,
+    /// The inspector's frame time under Xvfb (empty without the `tbn` release binary,
+    /// Xvfb or an adapter).
+    #[serde(default)]
+    pub inspector: Vec<InspectorBench>,
+}
+
+/// One configuration of the inspector, timed by `tbn --bench-frames` in a 1280×800 window
+/// under Xvfb: everything a frame costs (egui layout, the 3D render on lavapipe, egui's
+/// own rendering and the present).
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+pub struct InspectorBench {
+    /// What was open, e.g. "ToyCar, T/B/N lines on every vertex".
+    pub case: String,
+    /// Window size.
+    pub width: u32,
+    /// Window size.
+    pub height: u32,
+    /// Frames timed.
+    pub frames: u32,
+    /// ms per frame.
+    pub ms_per_frame: f64,
+    /// 1000 / ms_per_frame.
+    pub fps: f64,
+}
+
+/// Times `tbn --bench-frames` for the cases of [`InspectorBench`]. Needs
+/// `target/release/tbn` (built by `cargo xtask bench`) and `xvfb-run`.
+fn inspector_bench() -> Vec<InspectorBench> {
+    let root = repo_root();
+    let tbn = root.join("target/release/tbn");
+    if !tbn.exists() {
+        eprintln!("bench: inspector rows skipped: {} not built", tbn.display());
+        return Vec::new();
+    }
+    let assets = tbn_core::shared_assets::dir().ok();
+    let toycar = assets.map(|d| d.join("ToyCar/glTF/ToyCar.gltf"));
+    let mut cases: Vec<(String, Vec<String>)> = vec![("built-in scene".into(), vec![])];
+    if let Some(car) = toycar.filter(|p| p.exists()) {
+        let car = car.display().to_string();
+        cases.push(("ToyCar".into(), vec![car.clone()]));
+        cases.push((
+            "ToyCar, T/B/N lines on every vertex".into(),
+            vec![car.clone(), "--lines".into(), "1".into()],
+        ));
+        cases.push((
+            "ToyCar, lines on every vertex + texture panel".into(),
+            vec![car, "--lines".into(), "1".into(), "--texture-panel".into()],
+        ));
+    } else {
+        eprintln!("bench: ToyCar not found (TBN_ASSETS): only the built-in scene is timed");
+    }
+    let (w, h, frames) = (1280u32, 800u32, 120u32);
+    let mut out = Vec::new();
+    for (case, args) in cases {
+        let output = std::process::Command::new("xvfb-run")
+            .args(["-a", "-s", &format!("-screen 0 {w}x{h}x24")])
+            .arg(&tbn)
+            .args(["--size", &format!("{w}x{h}"), "--view", "lit"])
+            .args(["--bench-frames", &frames.to_string()])
+            .args(&args)
+            .env_remove("WAYLAND_DISPLAY")
+            .env_remove("WAYLAND_SOCKET")
+            .output();
+        let stdout = match output {
+            Ok(o) if o.status.success() => String::from_utf8_lossy(&o.stdout).into_owned(),
+            Ok(o) => {
+                eprintln!(
+                    "bench: inspector {case}: failed: {}",
+                    String::from_utf8_lossy(&o.stderr)
+                );
+                continue;
+            }
+            Err(e) => {
+                eprintln!("bench: inspector rows skipped: cannot run xvfb-run: {e}");
+                return out;
+            }
+        };
+        // "{n} frames at {w}x{h}: {ms} ms/frame ({fps} frames/s)"
+        let ms = stdout
+            .split(": ")
+            .nth(1)
+            .and_then(|t| t.split(' ').next())
+            .and_then(|t| t.parse::<f64>().ok());
+        let Some(ms) = ms else {
+            eprintln!("bench: inspector {case}: unexpected output {stdout:?}");
+            continue;
+        };
+        eprintln!(
+            "bench: inspector {case}: {ms:.2} ms/frame ({:.1} fps)",
+            1e3 / ms
+        );
+        out.push(InspectorBench {
+            case,
+            width: w,
+            height: h,
+            frames,
+            ms_per_frame: ms,
+            fps: 1e3 / ms,
+        });
+    }
+    out
 }
 
 /// The renderer on the built-in scene: the plain pipeline (interpolated normal) against the
@@ -373,6 +474,7 @@ fn run(quick: bool) -> Result<Results> {
         quick,
         results: rows,
         render: render_bench(),
+        inspector: inspector_bench(),
     })
 }
 

@@ -194,6 +194,20 @@ pub fn table(r: &Results) -> String {
             rb.width, rb.height, rb.frames, rb.adapter, rb.plain_ms, rb.normal_mapped_ms, rb.ratio
         );
     }
+    if !r.inspector.is_empty() {
+        let _ = writeln!(
+            s,
+            "\n**Inspector** (`tbn --bench-frames`, window under Xvfb, rendering on the same adapter):\n\n\
+             | case | window | ms/frame | frames/s |\n|---|---|---:|---:|"
+        );
+        for i in &r.inspector {
+            let _ = writeln!(
+                s,
+                "| {} | {}×{} | {:.1} | {:.1} |",
+                i.case, i.width, i.height, i.ms_per_frame, i.fps
+            );
+        }
+    }
     let _ = writeln!(s, "{END}");
     s
 }

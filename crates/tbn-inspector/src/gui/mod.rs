@@ -11,6 +11,7 @@
 //! [`Inspector`] is the app without eframe's window, so it can be embedded or driven by
 //! `egui_kittest`; [`run`] opens the window.
 
+mod blit;
 mod comparison;
 mod diagnostics_panel;
 mod jobs;
@@ -158,6 +159,8 @@ pub struct Inspector {
     load_job: Option<Job<Result<Loaded, String>>>,
     dialog_job: Option<Job<Option<PathBuf>>>,
     open_path: String,
+    /// The host clears the window with the panel colour, so the panels skip their fills.
+    host_clears: bool,
 }
 
 impl Inspector {
@@ -190,9 +193,17 @@ impl Inspector {
             load_job: None,
             dialog_job: None,
             open_path: String::new(),
+            host_clears: false,
         };
         s.install(loaded);
         s
+    }
+
+    /// Tells the inspector that its host clears the window with `visuals.panel_fill`
+    /// before each frame (as [`run`]'s app does), so the panels need not fill their
+    /// backgrounds: on a software rasteriser that saves a window-sized fill per frame.
+    pub fn set_host_clears(&mut self, clears: bool) {
+        self.host_clears = clears;
     }
 
     /// The settings (what persists).
@@ -574,9 +585,22 @@ impl Inspector {
         }
         // Minimum widths keep the layout from following transient content (a progress
         // line) on the first frames; both panels can be dragged wider.
+        let style = ui.style().clone();
+        let (side, central) = if self.host_clears {
+            (
+                egui::Frame::side_top_panel(&style).fill(egui::Color32::TRANSPARENT),
+                egui::Frame::central_panel(&style).fill(egui::Color32::TRANSPARENT),
+            )
+        } else {
+            (
+                egui::Frame::side_top_panel(&style),
+                egui::Frame::central_panel(&style),
+            )
+        };
         egui::Panel::left("controls")
             .default_size(330.0)
             .min_size(330.0)
+            .frame(side)
             .show(ui, |ui| {
                 egui::ScrollArea::vertical()
                     .id_salt("controls scroll")
@@ -586,9 +610,10 @@ impl Inspector {
             egui::Panel::right("texture")
                 .default_size(400.0)
                 .min_size(400.0)
+                .frame(side)
                 .show(ui, |ui| self.texture_ui(ui));
         }
-        egui::CentralPanel::default().show(ui, |ui| {
+        egui::CentralPanel::default().frame(central).show(ui, |ui| {
             if let Some(e) = self.error.clone() {
                 ui.horizontal(|ui| {
                     ui.colored_label(egui::Color32::from_rgb(230, 80, 60), e);
@@ -627,6 +652,9 @@ impl eframe::App for App {
         if let Some((n, seen, start)) = &mut self.bench
             && ready
         {
+            // Orbit a little every frame, as a user dragging the view: every timed frame
+            // renders the 3D view anew.
+            self.inspector.orbit.yaw += 0.01;
             *seen += 1;
             // Three warm-up frames (pipeline compilation, uploads), then n timed ones.
             if *seen == 3 {
@@ -683,6 +711,11 @@ impl eframe::App for App {
     fn persist_egui_memory(&self) -> bool {
         self.persist
     }
+
+    fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
+        // The panels do not fill their backgrounds (see `Inspector::set_host_clears`).
+        visuals.panel_fill.to_normalized_gamma_f32()
+    }
 }
 
 /// Runs the app; with a screenshot path, returns once it is saved.
@@ -734,8 +767,10 @@ pub fn run(launch: Launch) -> anyhow::Result<u8> {
             if texture_panel {
                 settings.texture_panel = true;
             }
+            let mut inspector = Inspector::new(loaded, settings);
+            inspector.set_host_clears(true);
             Ok(Box::new(App {
-                inspector: Inspector::new(loaded, settings),
+                inspector,
                 persist,
                 screenshot,
                 frames: 0,

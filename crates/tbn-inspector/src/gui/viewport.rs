@@ -13,8 +13,8 @@ use tbn_render::{
     Bounds, Camera, GpuScene, PreparedScene, RenderOptions, RenderTarget, Renderer, View,
 };
 
-use super::Inspector;
 use super::jobs::{Job, Poll};
+use super::{Inspector, blit};
 
 /// What an upload was prepared for.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -29,10 +29,23 @@ pub(crate) struct UploadKey {
 pub(crate) struct Viewport {
     pub(crate) renderer: Renderer,
     pub(crate) gpu: Option<(UploadKey, GpuScene)>,
-    pub(crate) target: Option<(RenderTarget, egui::TextureId)>,
+    pub(crate) target: Option<RenderTarget>,
     /// The "without normal mapping" half of the live comparison.
-    pub(crate) flat: Option<(RenderTarget, egui::TextureId)>,
+    pub(crate) flat: Option<RenderTarget>,
     pub(crate) job: Option<(UploadKey, Job<Result<PreparedScene, String>>)>,
+    /// What the targets hold: nothing is re-rendered while it stays the same.
+    pub(crate) drawn: Option<Drawn>,
+}
+
+/// Everything a rendered frame depends on.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Drawn {
+    /// The view chosen in the UI (the live comparison renders `Lit` plus a second target).
+    view: View,
+    upload: UploadKey,
+    camera: Camera,
+    options: RenderOptions,
+    size: (u32, u32),
 }
 
 impl Viewport {
@@ -44,6 +57,7 @@ impl Viewport {
             target: None,
             flat: None,
             job: None,
+            drawn: None,
         }
     }
 }
@@ -89,33 +103,26 @@ impl Orbit {
     }
 }
 
-/// Makes `slot` a `w`×`h` target registered with egui (re-registering the same texture id
-/// when it is resized).
+/// Makes `target` a `w`×`h` target shown through blit slot `slot`; true when it was
+/// (re)created.
 fn fit_target(
-    slot: &mut Option<(RenderTarget, egui::TextureId)>,
+    target: &mut Option<RenderTarget>,
+    slot: blit::Slot,
     renderer: &Renderer,
     state: &RenderState,
     w: u32,
     h: u32,
-) {
-    if slot
+) -> bool {
+    if target
         .as_ref()
-        .is_some_and(|(t, _)| t.width == w && t.height == h)
+        .is_some_and(|t| t.width == w && t.height == h)
     {
-        return;
+        return false;
     }
-    let target = renderer.target(w, h);
-    let view = target.display_view();
-    let mut egui_renderer = state.renderer.write();
-    let filter = eframe::wgpu::FilterMode::Linear;
-    let id = match slot.take() {
-        Some((_, id)) => {
-            egui_renderer.update_egui_texture_from_wgpu_texture(&state.device, &view, filter, id);
-            id
-        }
-        None => egui_renderer.register_native_texture(&state.device, &view, filter),
-    };
-    *slot = Some((target, id));
+    let t = renderer.target(w, h);
+    blit::bind(state, slot, &t.color);
+    *target = Some(t);
+    true
 }
 
 /// Projects a world point to the screen rectangle; `None` behind the camera.
@@ -229,9 +236,9 @@ impl Inspector {
             });
             return;
         };
-        fit_target(&mut vp.target, &vp.renderer, state, w, h);
+        let mut resized = fit_target(&mut vp.target, blit::Slot::Main, &vp.renderer, state, w, h);
         if live_compare {
-            fit_target(&mut vp.flat, &vp.renderer, state, w, h);
+            resized |= fit_target(&mut vp.flat, blit::Slot::Flat, &vp.renderer, state, w, h);
         }
         let camera = self.orbit.camera(gpu.bounds);
         let options = RenderOptions {
@@ -248,30 +255,39 @@ impl Inspector {
                 .clamp(0.001, 180.0),
             ..Default::default()
         };
-        let Some((target, id)) = &vp.target else {
+        let (Some(upload), Some(target)) = (vp.gpu.as_ref().map(|g| g.0), &vp.target) else {
             return;
         };
-        vp.renderer.render(gpu, &camera, &options, target);
-        let response = ui.add(egui::Image::new((*id, size)).sense(egui::Sense::click_and_drag()));
+        let drawn = Drawn {
+            view,
+            upload,
+            camera,
+            options,
+            size: (w, h),
+        };
+        // Re-render only when something the picture depends on changed (on a software
+        // rasteriser a frame of a large asset costs tens of milliseconds).
+        let redraw = resized || vp.drawn != Some(drawn);
+        if redraw {
+            vp.renderer.render(gpu, &camera, &options, target);
+        }
+        let response = ui.allocate_response(size, egui::Sense::click_and_drag());
         response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Image, true, "3D view"));
         let rect = response.rect;
-        if live_compare && let Some((flat, flat_id)) = &vp.flat {
-            let flat_options = RenderOptions {
-                view: View::LitFlat,
-                ..options
-            };
-            vp.renderer.render(gpu, &camera, &flat_options, flat);
+        let clip = ui.clip_rect().intersect(rect);
+        if live_compare && let Some(flat) = &vp.flat {
+            if redraw {
+                let flat_options = RenderOptions {
+                    view: View::LitFlat,
+                    ..options
+                };
+                vp.renderer.render(gpu, &camera, &flat_options, flat);
+            }
             let x = rect.left() + rect.width() * self.settings.split;
             let left = egui::Rect::from_min_max(rect.min, egui::pos2(x, rect.max.y));
-            ui.painter().image(
-                *flat_id,
-                left,
-                egui::Rect::from_min_max(
-                    egui::pos2(0.0, 0.0),
-                    egui::pos2(self.settings.split, 1.0),
-                ),
-                egui::Color32::WHITE,
-            );
+            let right = egui::Rect::from_min_max(egui::pos2(x, rect.min.y), rect.max);
+            blit::paint(ui, blit::Slot::Flat, rect, clip.intersect(left));
+            blit::paint(ui, blit::Slot::Main, rect, clip.intersect(right));
             ui.painter().line_segment(
                 [egui::pos2(x, rect.top()), egui::pos2(x, rect.bottom())],
                 egui::Stroke::new(2.0, egui::Color32::from_rgb(240, 240, 240)),
@@ -291,7 +307,10 @@ impl Inspector {
                 font,
                 egui::Color32::WHITE,
             );
+        } else {
+            blit::paint(ui, blit::Slot::Main, rect, clip);
         }
+        vp.drawn = Some(drawn);
         if view == View::MethodDiff {
             ui.painter().text(
                 rect.left_top() + egui::vec2(8.0, 8.0),
