@@ -279,3 +279,74 @@ fn every_shared_asset_opens_with_its_texture_panel() {
         }
     }
 }
+
+/// A file dropped on the window, as the windowing backend reports it.
+#[derive(Debug)]
+struct Dropped(PathBuf);
+
+impl egui::DroppedFile for Dropped {
+    fn path(&self) -> &std::path::Path {
+        &self.0
+    }
+
+    fn bytes(&self) -> Result<Vec<u8>, String> {
+        std::fs::read(&self.0).map_err(|e| e.to_string())
+    }
+}
+
+#[test]
+fn a_dropped_png_becomes_the_normal_map_and_a_dropped_model_opens() {
+    let Some(mut h) = harness(
+        Loaded::builtin(),
+        Settings {
+            texture_panel: true,
+            ..Default::default()
+        },
+        1280.0,
+        800.0,
+    ) else {
+        return;
+    };
+    settle(&mut h);
+    assert!(h.query_by_label_contains("Reads green-up").is_some());
+    // A flat map: no slope, so no convention can be read from it.
+    let dir = std::env::temp_dir().join(format!("tbn-gui-drop-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let png = dir.join("flat.png");
+    image::RgbaImage::from_pixel(8, 8, image::Rgba([128, 128, 255, 255]))
+        .save(&png)
+        .expect("writes");
+    h.input_mut()
+        .dropped_files
+        .push(std::sync::Arc::new(Dropped(png.clone())));
+    settle(&mut h);
+    assert_eq!(h.state().error(), None);
+    assert!(
+        h.query_by_label_contains("Green convention unclear")
+            .is_some(),
+        "the dropped flat map is shown"
+    );
+    // A model dropped next opens in the background.
+    if let Ok(assets) = tbn_core::shared_assets::dir() {
+        let cube = assets.join("LearnWgpuCube/cube.obj");
+        h.input_mut()
+            .dropped_files
+            .push(std::sync::Arc::new(Dropped(cube.clone())));
+        settle(&mut h);
+        assert_eq!(h.state().error(), None);
+        assert_eq!(h.state().title(), cube.display().to_string());
+    } else {
+        eprintln!("shared assets not found: the model drop is not tried");
+    }
+    // A file that is not a model: the error names it, the scene stays.
+    let before = h.state().title().to_owned();
+    let text = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets/README.md");
+    h.input_mut()
+        .dropped_files
+        .push(std::sync::Arc::new(Dropped(text)));
+    settle(&mut h);
+    let e = h.state().error().expect("an error").to_owned();
+    assert!(e.contains("README.md"), "{e}");
+    assert_eq!(h.state().title(), before);
+    std::fs::remove_dir_all(&dir).ok();
+}
