@@ -359,6 +359,14 @@ impl Inspector {
         if self.textures.contains_key(&key) {
             return true;
         }
+        // A decode started for another image (or an earlier scene) is abandoned.
+        if self
+            .texture_job
+            .as_ref()
+            .is_some_and(|(k, _)| *k != (self.generation, image, normal))
+        {
+            self.texture_job = None;
+        }
         if let Some((k, job)) = &self.texture_job
             && *k == (self.generation, image, normal)
         {
