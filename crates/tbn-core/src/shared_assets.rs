@@ -17,3 +17,19 @@ pub fn dir() -> Result<PathBuf, PathBuf> {
         });
     if dir.is_dir() { Ok(dir) } else { Err(dir) }
 }
+
+/// Every asset file of the shared folder the tests open, relative to [`dir`]: the glTF,
+/// GLB and OBJ files of all eleven sample assets.
+pub const FILES: [&str; 11] = [
+    "NormalTangentTest/glTF/NormalTangentTest.gltf",
+    "NormalTangentTest/glTF-Binary/NormalTangentTest.glb",
+    "NormalTangentMirrorTest/glTF/NormalTangentMirrorTest.gltf",
+    "NormalTangentMirrorTest/glTF-Binary/NormalTangentMirrorTest.glb",
+    "AnisotropyStrengthTest/glTF/AnisotropyStrengthTest.gltf",
+    "Avocado/glTF/Avocado.gltf",
+    "WaterBottle/glTF/WaterBottle.gltf",
+    "ToyCar/glTF/ToyCar.gltf",
+    "BoxWithSpaces/glTF/Box With Spaces.gltf",
+    "AvocadoOBJ/avocado.obj",
+    "LearnWgpuCube/cube.obj",
+];

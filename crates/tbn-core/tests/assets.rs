@@ -8,20 +8,7 @@ use common::assets;
 use tbn_core::diagnostics::AngleStats;
 use tbn_core::{TangentMethod, TangentOptions};
 
-/// Every asset file the tests use, relative to the assets folder.
-pub const FILES: [&str; 11] = [
-    "NormalTangentTest/glTF/NormalTangentTest.gltf",
-    "NormalTangentTest/glTF-Binary/NormalTangentTest.glb",
-    "NormalTangentMirrorTest/glTF/NormalTangentMirrorTest.gltf",
-    "NormalTangentMirrorTest/glTF-Binary/NormalTangentMirrorTest.glb",
-    "AnisotropyStrengthTest/glTF/AnisotropyStrengthTest.gltf",
-    "Avocado/glTF/Avocado.gltf",
-    "WaterBottle/glTF/WaterBottle.gltf",
-    "ToyCar/glTF/ToyCar.gltf",
-    "BoxWithSpaces/glTF/Box With Spaces.gltf",
-    "AvocadoOBJ/avocado.obj",
-    "LearnWgpuCube/cube.obj",
-];
+use tbn_core::shared_assets::FILES;
 
 /// Stored tangents against MikkTSpace generated from the same data, per corner.
 fn stored_vs_generated(file: &str, method: TangentMethod) -> Vec<AngleStats> {

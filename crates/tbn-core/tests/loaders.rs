@@ -449,17 +449,11 @@ fn box_with_spaces_uri_decoding() {
 #[test]
 fn every_image_path_exists() {
     let Some(dir) = assets() else { return };
-    for file in [
-        "NormalTangentTest/glTF/NormalTangentTest.gltf",
-        "NormalTangentMirrorTest/glTF/NormalTangentMirrorTest.gltf",
-        "AnisotropyStrengthTest/glTF/AnisotropyStrengthTest.gltf",
-        "Avocado/glTF/Avocado.gltf",
-        "WaterBottle/glTF/WaterBottle.gltf",
-        "ToyCar/glTF/ToyCar.gltf",
-        "BoxWithSpaces/glTF/Box With Spaces.gltf",
-        "AvocadoOBJ/avocado.obj",
-        "LearnWgpuCube/cube.obj",
-    ] {
+    // The GLB files embed their images: only the files that name image paths.
+    for file in tbn_core::shared_assets::FILES
+        .iter()
+        .filter(|f| !f.ends_with(".glb"))
+    {
         let scene = load_asset(&dir, file);
         assert!(!scene.images.is_empty(), "{file}");
         for image in &scene.images {

@@ -113,19 +113,7 @@ fn tangents_json_shape() {
 #[test]
 fn check_json_snapshots_of_every_asset() {
     let Some(dir) = assets() else { return };
-    for file in [
-        "NormalTangentTest/glTF/NormalTangentTest.gltf",
-        "NormalTangentTest/glTF-Binary/NormalTangentTest.glb",
-        "NormalTangentMirrorTest/glTF/NormalTangentMirrorTest.gltf",
-        "NormalTangentMirrorTest/glTF-Binary/NormalTangentMirrorTest.glb",
-        "AnisotropyStrengthTest/glTF/AnisotropyStrengthTest.gltf",
-        "Avocado/glTF/Avocado.gltf",
-        "WaterBottle/glTF/WaterBottle.gltf",
-        "ToyCar/glTF/ToyCar.gltf",
-        "BoxWithSpaces/glTF/Box With Spaces.gltf",
-        "AvocadoOBJ/avocado.obj",
-        "LearnWgpuCube/cube.obj",
-    ] {
+    for file in tbn_core::shared_assets::FILES {
         let o = tbn(&["check", "--json", file], &dir);
         assert!(matches!(o.status.code(), Some(0 | 1)), "{file}: {o:?}");
         let name = file.rsplit('/').next().unwrap_or(file).replace(' ', "_");

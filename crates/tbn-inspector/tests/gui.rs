@@ -240,19 +240,6 @@ fn every_shared_asset_opens_with_its_texture_panel() {
         eprintln!("shared assets not found: skipping (set TBN_ASSETS)");
         return;
     };
-    let files = [
-        "NormalTangentTest/glTF/NormalTangentTest.gltf",
-        "NormalTangentTest/glTF-Binary/NormalTangentTest.glb",
-        "NormalTangentMirrorTest/glTF/NormalTangentMirrorTest.gltf",
-        "NormalTangentMirrorTest/glTF-Binary/NormalTangentMirrorTest.glb",
-        "AnisotropyStrengthTest/glTF/AnisotropyStrengthTest.gltf",
-        "Avocado/glTF/Avocado.gltf",
-        "WaterBottle/glTF/WaterBottle.gltf",
-        "ToyCar/glTF/ToyCar.gltf",
-        "BoxWithSpaces/glTF/Box With Spaces.gltf",
-        "AvocadoOBJ/avocado.obj",
-        "LearnWgpuCube/cube.obj",
-    ];
     let settings = Settings {
         texture_panel: true,
         lines_on: true,
@@ -262,7 +249,7 @@ fn every_shared_asset_opens_with_its_texture_panel() {
         return;
     };
     settle(&mut h);
-    for file in files {
+    for file in tbn_core::shared_assets::FILES {
         let path = dir.join(file);
         let t0 = std::time::Instant::now();
         let ctx = h.ctx.clone();

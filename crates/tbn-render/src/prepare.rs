@@ -44,6 +44,13 @@ pub struct Placed {
     pub transform: Mat4,
 }
 
+impl Placed {
+    /// The primitive this placement draws, if `scene` has it.
+    pub fn primitive<'a>(&self, scene: &'a Scene) -> Option<&'a tbn_core::MeshPrimitive> {
+        scene.meshes.get(self.mesh)?.primitives.get(self.slot)
+    }
+}
+
 /// The placed primitives of a scene in upload order: every instance's mesh primitives, or
 /// every mesh at the origin when the scene has no instances.
 pub fn placed_primitives(scene: &Scene) -> Vec<Placed> {
@@ -104,11 +111,7 @@ pub fn prepare(scene: &Scene, options: &UploadOptions) -> Result<PreparedScene, 
     for place in &placed {
         let transform = place.transform;
         {
-            let Some(mp) = scene
-                .meshes
-                .get(place.mesh)
-                .and_then(|m| m.primitives.get(place.slot))
-            else {
+            let Some(mp) = place.primitive(scene) else {
                 continue;
             };
             let prim = &mp.primitive;

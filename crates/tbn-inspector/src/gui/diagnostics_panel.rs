@@ -29,12 +29,7 @@ impl Inspector {
             if place.mesh != mesh {
                 continue;
             }
-            let Some(mp) = self
-                .scene
-                .meshes
-                .get(mesh)
-                .and_then(|m| m.primitives.get(place.slot))
-            else {
+            let Some(mp) = place.primitive(&self.scene) else {
                 continue;
             };
             if mp.index != primitive {

@@ -61,11 +61,7 @@ pub(crate) fn pick_at(
 ) -> Option<Pick> {
     let mut best: Option<(f32, Pick)> = None;
     for (k, place) in tbn_render::placed_primitives(scene).iter().enumerate() {
-        let Some(mp) = scene
-            .meshes
-            .get(place.mesh)
-            .and_then(|m| m.primitives.get(place.slot))
-        else {
+        let Some(mp) = place.primitive(scene) else {
             continue;
         };
         let prim = &mp.primitive;

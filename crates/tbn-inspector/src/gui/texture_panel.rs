@@ -185,17 +185,7 @@ impl Inspector {
                         );
                     }
                 }
-                let uv_set = self
-                    .scene
-                    .material_of(prim)
-                    .and_then(|m| {
-                        if normal {
-                            m.normal_texture.map(|n| n.texture.uv_set())
-                        } else {
-                            m.base_color_texture.map(|t| t.uv_set())
-                        }
-                    })
-                    .unwrap_or(0) as usize;
+                let uv_set = slot_uv_set(self.scene.material_of(prim), normal);
                 if let Some(uvs) = prim.uvs(uv_set) {
                     let tri = |t: usize| -> Option<[glam::Vec2; 3]> {
                         let i = prim.indices.get(3 * t..3 * t + 3)?;
@@ -329,16 +319,7 @@ impl Inspector {
         {
             return Some(handle.clone());
         }
-        let material = self.scene.material_of(prim);
-        let uv_set = material
-            .and_then(|m| {
-                if normal {
-                    m.normal_texture.map(|n| n.texture.uv_set())
-                } else {
-                    m.base_color_texture.map(|t| t.uv_set())
-                }
-            })
-            .unwrap_or(0) as usize;
+        let uv_set = slot_uv_set(self.scene.material_of(prim), normal);
         let seams = self
             .diagnostics
             .iter()
@@ -444,6 +425,19 @@ impl Inspector {
         ui.spinner();
         false
     }
+}
+
+/// The UV set the material's normal (or base colour) texture samples with; 0 without one.
+fn slot_uv_set(material: Option<&tbn_core::Material>, normal: bool) -> usize {
+    material
+        .and_then(|m| {
+            if normal {
+                m.normal_texture.map(|n| n.texture.uv_set())
+            } else {
+                m.base_color_texture.map(|t| t.uv_set())
+            }
+        })
+        .unwrap_or(0) as usize
 }
 
 /// The convention hints of a normal map, with what to do about them.
