@@ -6,8 +6,8 @@
 use std::collections::HashMap;
 
 use glam::{Mat4, Vec2, Vec3, Vec4};
-use tbn_core::Scene;
 use tbn_core::policy::{self, Decision, Resolved, TangentPolicy};
+use tbn_core::{Scene, SourceFormat};
 
 use crate::RenderError;
 use crate::camera::Bounds;
@@ -30,6 +30,9 @@ pub(crate) struct PreparedPrimitive {
     pub(crate) base_texture: Option<usize>,
     pub(crate) normal_texture: Option<usize>,
     pub(crate) material: MaterialUniform,
+    /// Which face to cull: glTF's single-sided materials cull back faces, and a placement
+    /// with a negative determinant flips which side is the back.
+    pub(crate) cull: Option<wgpu::Face>,
 }
 
 /// One placed primitive of a scene, in upload order (the order [`crate::LineOptions`]'s
@@ -231,7 +234,20 @@ pub fn prepare(scene: &Scene, options: &UploadOptions) -> Result<PreparedScene, 
                 view: 0,
                 diff_max_deg: 5.0,
             };
+            // glTF: doubleSided false, also on the default material, means back faces are
+            // not drawn; a node transform with a negative determinant makes clockwise
+            // triangles the front. OBJ and generated scenes say nothing of sidedness, so
+            // every face of theirs is drawn.
+            let gltf = matches!(scene.format, SourceFormat::Gltf | SourceFormat::Glb);
+            let cull = (gltf && !material.is_some_and(|m| m.double_sided)).then(|| {
+                if transform.determinant() < 0.0 {
+                    wgpu::Face::Front
+                } else {
+                    wgpu::Face::Back
+                }
+            });
             primitives.push(PreparedPrimitive {
+                cull,
                 positions,
                 normals,
                 uvs,

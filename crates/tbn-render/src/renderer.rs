@@ -163,6 +163,9 @@ pub struct RenderOptions {
     pub flip_green: bool,
     /// Rebuild z from x and y (two-channel maps).
     pub two_channel: bool,
+    /// Cull the back faces of single-sided glTF materials, as an engine would (`false`
+    /// draws every face, to see through a mesh or find flipped winding).
+    pub cull_back_faces: bool,
     /// Multiplies every material's normal scale (x and y of the decoded texel); 1 keeps
     /// the file's `normalTexture.scale`.
     pub normal_scale: f32,
@@ -182,6 +185,7 @@ impl Default for RenderOptions {
             flip_green: false,
             two_channel: false,
             normal_scale: 1.0,
+            cull_back_faces: true,
             diff_max_deg: 5.0,
             background: [0.02, 0.02, 0.025, 1.0],
             lines: None,
@@ -374,6 +378,8 @@ struct GpuPrimitive {
     material_uniform: MaterialUniform,
     has_normal_map: bool,
     has_tangents: bool,
+    /// The face culled (see `PreparedPrimitive::cull`).
+    cull: Option<wgpu::Face>,
     /// CPU copies for the line overlay: position, normal and frame of every GPU vertex.
     frames: Vec<(Vec3, Vec3, Vec4)>,
     line_bind_group: wgpu::BindGroup,
@@ -449,7 +455,7 @@ pub struct Renderer {
     line_pipeline: wgpu::RenderPipeline,
     sampler: wgpu::Sampler,
     mesh_shader: wgpu::ShaderModule,
-    pipelines: HashMap<(Vertex, Fragment), wgpu::RenderPipeline>,
+    pipelines: HashMap<(Vertex, Fragment, Option<wgpu::Face>), wgpu::RenderPipeline>,
     errors: Arc<Mutex<Vec<String>>>,
     uploads: u64,
     /// Line vertex buffers by (scene, primitive), kept while the options stay the same.
@@ -612,16 +618,26 @@ impl Renderer {
         self.pipelines.len()
     }
 
-    fn pipeline(&mut self, vertex: Vertex, fragment: Fragment) -> &wgpu::RenderPipeline {
-        let key = (vertex, fragment);
+    fn pipeline(
+        &mut self,
+        vertex: Vertex,
+        fragment: Fragment,
+        cull: Option<wgpu::Face>,
+    ) -> &wgpu::RenderPipeline {
+        let key = (vertex, fragment, cull);
         if !self.pipelines.contains_key(&key) {
-            let p = self.create_mesh_pipeline(vertex, fragment);
+            let p = self.create_mesh_pipeline(vertex, fragment, cull);
             self.pipelines.insert(key, p);
         }
         &self.pipelines[&key]
     }
 
-    fn create_mesh_pipeline(&self, vertex: Vertex, fragment: Fragment) -> wgpu::RenderPipeline {
+    fn create_mesh_pipeline(
+        &self,
+        vertex: Vertex,
+        fragment: Fragment,
+        cull: Option<wgpu::Face>,
+    ) -> wgpu::RenderPipeline {
         const POS: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![0 => Float32x3];
         const NRM: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![1 => Float32x3];
         const UV: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![2 => Float32x2];
@@ -671,7 +687,9 @@ impl Renderer {
                 },
                 primitive: wgpu::PrimitiveState {
                     topology: wgpu::PrimitiveTopology::TriangleList,
-                    cull_mode: None,
+                    // Counter-clockwise is the front, as in glTF.
+                    front_face: wgpu::FrontFace::Ccw,
+                    cull_mode: cull,
                     ..Default::default()
                 },
                 depth_stencil: Some(wgpu::DepthStencilState {
@@ -896,6 +914,7 @@ impl Renderer {
                 transform: p.transform,
                 material_uniform: p.material,
                 has_normal_map: p.normal_texture.is_some(),
+                cull: p.cull,
             });
         }
         self.uploads += 1;
@@ -1018,8 +1037,9 @@ impl Renderer {
                     _ if p.has_tangents => (Vertex::Tangent, Fragment::Debug),
                     _ => (Vertex::Plain, Fragment::Debug),
                 };
-                self.pipeline(v, f);
-                plan.push((i, v, f, x, w));
+                let cull = p.cull.filter(|_| options.cull_back_faces);
+                self.pipeline(v, f, cull);
+                plan.push((i, v, f, cull, x, w));
             }
         }
         let view = camera.view();
@@ -1095,12 +1115,12 @@ impl Renderer {
                 });
                 pass.set_viewport(x as f32, 0.0, w as f32, target.height as f32, 0.0, 1.0);
                 pass.set_scissor_rect(x, 0, w.max(1), target.height);
-                for &(i, v, f, px, _) in &plan {
+                for &(i, v, f, cull, px, _) in &plan {
                     if px != x {
                         continue;
                     }
                     let p = &scene.primitives[i];
-                    let Some(pipeline) = self.pipelines.get(&(v, f)) else {
+                    let Some(pipeline) = self.pipelines.get(&(v, f, cull)) else {
                         continue;
                     };
                     pass.set_pipeline(pipeline);

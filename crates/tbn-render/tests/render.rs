@@ -157,6 +157,50 @@ fn flat_normal_map_renders_like_no_normal_map() {
 }
 
 #[test]
+fn single_sided_gltf_materials_hide_their_back_faces() {
+    // The quad faces +Z; from behind (yaw 180°) it is its back.
+    let behind = |b: Bounds| Camera::orbit(b, 180f32.to_radians(), 10f32.to_radians(), 2.0);
+    let front = |b: Bounds| Camera::orbit(b, 10f32.to_radians(), 10f32.to_radians(), 2.0);
+    // Pixels other than the background (the corner); a back face is drawn dark, not absent.
+    let lit_pixels = |img: &RgbaImage| {
+        let bg = *img.get_pixel(0, 0);
+        img.pixels().filter(|p| **p != bg).count()
+    };
+    let mut r = renderer();
+    let mut gltf = quad_scene(None, false);
+    gltf.format = tbn_core::SourceFormat::Gltf;
+    let shot = |r: &mut Renderer, scene: &Scene, camera: &dyn Fn(Bounds) -> Camera, cull| {
+        render(
+            r,
+            scene,
+            UploadOptions::default(),
+            RenderOptions {
+                cull_back_faces: cull,
+                ..Default::default()
+            },
+            camera,
+            32,
+        )
+    };
+    // glTF, single-sided: seen from the front, not from behind (unless culling is off).
+    assert!(lit_pixels(&shot(&mut r, &gltf, &front, true)) > 100);
+    assert_eq!(lit_pixels(&shot(&mut r, &gltf, &behind, true)), 0);
+    assert!(lit_pixels(&shot(&mut r, &gltf, &behind, false)) > 100);
+    // doubleSided: both sides.
+    gltf.materials[0].double_sided = true;
+    assert!(lit_pixels(&shot(&mut r, &gltf, &behind, true)) > 100);
+    gltf.materials[0].double_sided = false;
+    // A mirroring placement (negative determinant) makes clockwise the front: the quad is
+    // mirrored to face −Z, so it shows from behind and not from the front.
+    gltf.instances[0].transform = glam::Mat4::from_scale(Vec3::new(1.0, 1.0, -1.0));
+    assert!(lit_pixels(&shot(&mut r, &gltf, &behind, true)) > 100);
+    assert_eq!(lit_pixels(&shot(&mut r, &gltf, &front, true)), 0);
+    // OBJ and generated scenes draw every face.
+    let generated = quad_scene(None, false);
+    assert!(lit_pixels(&shot(&mut r, &generated, &behind, true)) > 100);
+}
+
+#[test]
 fn normal_scale_zero_removes_the_map_and_one_keeps_it() {
     // The multiplier scales the decoded texel's x and y: at 0 a tilted map renders like no
     // map, at 1 exactly as without the option.

@@ -515,6 +515,10 @@ impl Inspector {
             );
             ui.add(egui::Slider::new(&mut s.normal_scale, 0.0..=4.0).text("normal scale ×"));
         });
+        ui.checkbox(
+            &mut s.show_back_faces,
+            "Show back faces (single-sided glTF materials hide them)",
+        );
         ui.checkbox(&mut s.texture_panel, "Texture panel (texture + UV layout)");
         ui.separator();
         ui.checkbox(&mut s.lines_on, "T/B/N lines");

@@ -46,6 +46,8 @@ pub struct Settings {
     pub line_every: usize,
     /// Colour by handedness.
     pub line_handedness: bool,
+    /// Draw the back faces of single-sided glTF materials too (an engine hides them).
+    pub show_back_faces: bool,
     /// The texture panel is open.
     pub texture_panel: bool,
     /// Show the base colour instead of the normal map in the texture panel.
@@ -85,6 +87,7 @@ impl Default for Settings {
             line_length: lines.length,
             line_every: lines.every,
             line_handedness: lines.handedness,
+            show_back_faces: false,
             texture_panel: false,
             texture_base_colour: false,
             texture_zoom: 1.0,

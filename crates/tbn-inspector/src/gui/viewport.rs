@@ -247,6 +247,7 @@ impl Inspector {
             flip_green: self.settings.flip_green,
             two_channel: self.settings.two_channel,
             normal_scale: self.settings.normal_scale,
+            cull_back_faces: !self.settings.show_back_faces,
             lines,
             diff_max_deg: self
                 .settings
