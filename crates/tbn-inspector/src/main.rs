@@ -120,6 +120,12 @@ enum Command {
         /// w = -1) for every N-th vertex.
         #[arg(long, value_name = "N")]
         lines: Option<usize>,
+        /// Draw the back faces of single-sided glTF materials too.
+        #[arg(long)]
+        both_sides: bool,
+        /// Multiply every material's normal scale (0 to 16).
+        #[arg(long, default_value_t = 1.0)]
+        normal_scale: f32,
         /// Overwrite --out if it exists.
         #[arg(long)]
         force: bool,
@@ -206,6 +212,8 @@ fn main() -> ExitCode {
             two_channel,
             world_space,
             lines,
+            both_sides,
+            normal_scale,
             force,
         } => render::run(
             &render::Args {
@@ -219,6 +227,8 @@ fn main() -> ExitCode {
                 two_channel,
                 world_space,
                 lines,
+                both_sides,
+                normal_scale,
                 force,
             },
             &mut out,

@@ -19,6 +19,8 @@ pub struct Args {
     pub two_channel: bool,
     pub world_space: bool,
     pub lines: Option<usize>,
+    pub both_sides: bool,
+    pub normal_scale: f32,
     pub force: bool,
 }
 
@@ -76,6 +78,9 @@ pub fn run(args: &Args, out: &mut impl Write) -> anyhow::Result<u8> {
         )
     })?;
     let (w, h) = parse_size(&args.size)?;
+    if !(args.normal_scale.is_finite() && (0.0..=16.0).contains(&args.normal_scale)) {
+        bail!("--normal-scale {}: expected 0 to 16", args.normal_scale);
+    }
     if args.out.exists() && !args.force {
         bail!(
             "{} exists; pass --force to overwrite it",
@@ -112,6 +117,8 @@ pub fn run(args: &Args, out: &mut impl Write) -> anyhow::Result<u8> {
         },
         flip_green: args.flip_green,
         two_channel: args.two_channel,
+        cull_back_faces: !args.both_sides,
+        normal_scale: args.normal_scale,
         lines: args.lines.map(|every| tbn_render::LineOptions {
             every: every.max(1),
             ..Default::default()

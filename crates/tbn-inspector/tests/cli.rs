@@ -201,6 +201,29 @@ fn render_writes_png_and_never_overwrites() {
     assert_eq!(o.status.code(), Some(2));
     let o = tbn(&["render", "--camera", "orbit:1,2", "--out", "x.png"], &dir);
     assert_eq!(o.status.code(), Some(2));
+    for bad in ["NaN", "-1", "17"] {
+        let arg = format!("--normal-scale={bad}");
+        let o = tbn(&["render", &arg, "--out", "x.png"], &dir);
+        assert_eq!(o.status.code(), Some(2), "--normal-scale {bad}");
+        assert!(String::from_utf8_lossy(&o.stderr).contains("--normal-scale"));
+    }
+    assert!(!dir.join("x.png").exists());
+    // Both options together render.
+    let o = tbn(
+        &[
+            "render",
+            "--both-sides",
+            "--normal-scale",
+            "0.5",
+            "--size",
+            "16x16",
+            "--out",
+            "both.png",
+        ],
+        &dir,
+    );
+    assert_eq!(o.status.code(), Some(0), "{o:?}");
+    assert_eq!(image_size(&dir.join("both.png")), (16, 16));
 }
 
 /// Width and height from a PNG's IHDR.

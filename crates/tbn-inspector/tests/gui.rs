@@ -230,6 +230,20 @@ fn shared_assets_open_in_the_background_and_remember_the_file() {
     assert_eq!(h.state().error(), None);
     assert!(h.state().title().ends_with("NormalTangentMirrorTest.glb"));
     assert_eq!(h.state().settings().recent.first(), Some(&file));
+    // The stored tangents agree with MikkTSpace on every corner's w...
+    assert!(
+        h.query_by_label_contains("15720 corners: w differs on 0;")
+            .is_some()
+    );
+    // ...until the UVs are read with the other origin: then every w differs, which is
+    // what a tool with the opposite convention makes of this file.
+    h.state_mut().settings_mut().flip_v = true;
+    settle(&mut h);
+    assert_eq!(h.state().error(), None);
+    assert!(
+        h.query_by_label_contains("15720 corners: w differs on 15720;")
+            .is_some()
+    );
 }
 
 /// Every shared asset opens in the inspector with the texture panel and the T/B/N lines on,
