@@ -52,6 +52,27 @@ impl Placed {
     pub fn primitive<'a>(&self, scene: &'a Scene) -> Option<&'a tbn_core::MeshPrimitive> {
         scene.meshes.get(self.mesh)?.primitives.get(self.slot)
     }
+
+    /// The face the renderer culls for this placement (with front faces counter-clockwise
+    /// on screen), when [`crate::RenderOptions::cull_back_faces`] is on.
+    ///
+    /// glTF: `doubleSided` false, also on the default material, means back faces are not
+    /// drawn; a node transform with a negative determinant makes clockwise triangles the
+    /// front, so the counter-clockwise ones are culled. OBJ and generated scenes say
+    /// nothing of sidedness: every face of theirs is drawn.
+    pub fn cull_face(&self, scene: &Scene) -> Option<wgpu::Face> {
+        let gltf = matches!(scene.format, SourceFormat::Gltf | SourceFormat::Glb);
+        let material = self
+            .primitive(scene)
+            .and_then(|p| scene.material_of(&p.primitive));
+        (gltf && !material.is_some_and(|m| m.double_sided)).then(|| {
+            if self.transform.determinant() < 0.0 {
+                wgpu::Face::Front
+            } else {
+                wgpu::Face::Back
+            }
+        })
+    }
 }
 
 /// The placed primitives of a scene in upload order: every instance's mesh primitives, or
@@ -234,18 +255,7 @@ pub fn prepare(scene: &Scene, options: &UploadOptions) -> Result<PreparedScene, 
                 view: 0,
                 diff_max_deg: 5.0,
             };
-            // glTF: doubleSided false, also on the default material, means back faces are
-            // not drawn; a node transform with a negative determinant makes clockwise
-            // triangles the front. OBJ and generated scenes say nothing of sidedness, so
-            // every face of theirs is drawn.
-            let gltf = matches!(scene.format, SourceFormat::Gltf | SourceFormat::Glb);
-            let cull = (gltf && !material.is_some_and(|m| m.double_sided)).then(|| {
-                if transform.determinant() < 0.0 {
-                    wgpu::Face::Front
-                } else {
-                    wgpu::Face::Back
-                }
-            });
+            let cull = place.cull_face(scene);
             primitives.push(PreparedPrimitive {
                 cull,
                 positions,

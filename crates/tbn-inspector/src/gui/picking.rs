@@ -53,23 +53,39 @@ pub(crate) fn hit(origin: Vec3, dir: Vec3, p: [Vec3; 3]) -> Option<f32> {
 
 /// The nearest triangle under the ray and its corner closest to the hit point, with the
 /// panel's details.
+///
+/// With `cull` on, faces the renderer does not draw (back faces of single-sided glTF
+/// materials, see [`tbn_render::Placed::cull_face`]) cannot be picked: the click goes
+/// through them, as the eye does.
 pub(crate) fn pick_at(
     scene: &Scene,
     diagnostics: &[PrimitiveDiagnostics],
     origin: Vec3,
     dir: Vec3,
+    cull: bool,
 ) -> Option<Pick> {
     let mut best: Option<(f32, Pick)> = None;
     for (k, place) in tbn_render::placed_primitives(scene).iter().enumerate() {
         let Some(mp) = place.primitive(scene) else {
             continue;
         };
+        let culled = place.cull_face(scene).filter(|_| cull);
         let prim = &mp.primitive;
         for (t, tri) in prim.indices.chunks_exact(3).enumerate() {
             let Some(p) = tri_positions(prim, tri) else {
                 continue;
             };
             let p = p.map(|x| place.transform.transform_point3(x));
+            // Counter-clockwise as seen along the ray: its world normal faces the origin.
+            let ccw = (p[1] - p[0]).cross(p[2] - p[0]).dot(-dir) > 0.0;
+            let hidden = match culled {
+                Some(eframe::wgpu::Face::Back) => !ccw,
+                Some(eframe::wgpu::Face::Front) => ccw,
+                None => false,
+            };
+            if hidden {
+                continue;
+            }
             if let Some(d) = hit(origin, dir, p)
                 && best.as_ref().is_none_or(|b| d < b.0)
             {
@@ -265,6 +281,35 @@ mod tests {
     }
 
     #[test]
+    fn back_faces_of_single_sided_gltf_materials_are_not_picked() {
+        // One triangle in z = 0, counter-clockwise from +Z, single-sided glTF material.
+        let prim = tbn_core::Primitive {
+            positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+            normals: vec![Vec3::Z; 3],
+            indices: vec![0, 1, 2],
+            material: Some(0),
+            ..Default::default()
+        };
+        let mut scene = Scene::from_primitive(prim);
+        scene.format = tbn_core::SourceFormat::Gltf;
+        scene.materials.push(tbn_core::Material::default());
+        let at = Vec3::new(0.25, 0.25, 0.0);
+        let front = at + Vec3::Z;
+        let behind = at - Vec3::Z;
+        assert!(pick_at(&scene, &[], front, -Vec3::Z, true).is_some());
+        assert!(pick_at(&scene, &[], behind, Vec3::Z, true).is_none());
+        // Culling off, or a double-sided material: both sides.
+        assert!(pick_at(&scene, &[], behind, Vec3::Z, false).is_some());
+        scene.materials[0].double_sided = true;
+        assert!(pick_at(&scene, &[], behind, Vec3::Z, true).is_some());
+        // A mirroring placement swaps the sides.
+        scene.materials[0].double_sided = false;
+        scene.instances[0].transform = glam::Mat4::from_scale(Vec3::new(1.0, 1.0, -1.0));
+        assert!(pick_at(&scene, &[], behind, Vec3::Z, true).is_some());
+        assert!(pick_at(&scene, &[], front, -Vec3::Z, true).is_none());
+    }
+
+    #[test]
     fn picking_the_built_in_scene_from_the_front_finds_the_nearest_surface() {
         let scene = tbn_render::default_scene();
         let diagnostics = tbn_core::diagnostics::examine_scene(&scene);
@@ -278,7 +323,7 @@ mod tests {
         });
         let n = (p[1] - p[0]).cross(p[2] - p[0]).normalize();
         let origin = (p[0] + p[1] + p[2]) / 3.0 + n * 100.0;
-        let pick = pick_at(&scene, &diagnostics, origin, -n).expect("hits");
+        let pick = pick_at(&scene, &diagnostics, origin, -n, true).expect("hits");
         // The picked corner is a vertex of the picked triangle, nearest the ray.
         let prim = &scene.meshes[pick.mesh].primitives[pick.slot].primitive;
         let tri = &prim.indices[3 * pick.triangle..3 * pick.triangle + 3];
@@ -287,6 +332,6 @@ mod tests {
         assert!(pick.lines.iter().any(|l| l.0.starts_with("MikkTSpace T")));
         assert!(pick.lines.iter().any(|l| l.0.starts_with("UV island")));
         // Nothing behind the camera.
-        assert!(pick_at(&scene, &diagnostics, origin, n).is_none());
+        assert!(pick_at(&scene, &diagnostics, origin, n, true).is_none());
     }
 }

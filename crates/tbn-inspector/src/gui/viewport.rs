@@ -392,7 +392,13 @@ impl Inspector {
             let near = inv.project_point3(ndc.extend(0.0));
             let far = inv.project_point3(ndc.extend(1.0));
             if let Some(dir) = (far - near).try_normalize() {
-                self.pick = super::picking::pick_at(&self.scene, &self.diagnostics, near, dir);
+                self.pick = super::picking::pick_at(
+                    &self.scene,
+                    &self.diagnostics,
+                    near,
+                    dir,
+                    !self.settings.show_back_faces,
+                );
             }
         }
     }
