@@ -13,7 +13,7 @@ use std::time::Duration;
 
 use eframe::egui;
 use eframe::egui_wgpu::RenderState;
-use egui_kittest::kittest::Queryable;
+use egui_kittest::kittest::{NodeT, Queryable};
 use egui_kittest::{Harness, SnapshotOptions};
 use tbn_inspector::gui::{Inspector, Loaded, Settings};
 
@@ -350,4 +350,38 @@ fn a_dropped_png_becomes_the_normal_map_and_a_dropped_model_opens() {
     assert!(e.contains("README.md"), "{e}");
     assert_eq!(h.state().title(), before);
     std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn zooming_the_texture_keeps_the_texel_under_the_pointer() {
+    let settings = Settings {
+        texture_panel: true,
+        texture_zoom: 2.0,
+        ..Default::default()
+    };
+    let Some(mut h) = harness(Loaded::builtin(), settings, 1280.0, 800.0) else {
+        return;
+    };
+    settle(&mut h);
+    let image = h.get_by_label("texture").rect();
+    let at = image.min + egui::vec2(137.0, 91.0);
+    h.hover_at(at);
+    h.run();
+    let texel = |h: &Harness<'_, Inspector>| {
+        h.query_by_label_contains("texel (")
+            .and_then(|n| n.value().or_else(|| n.accesskit_node().label()))
+            .map(|t| t.lines().next().unwrap_or_default().to_owned())
+    };
+    let before = texel(&h).expect("a texel is hovered");
+    // Ctrl + wheel, as egui reports it: ×4.
+    h.event(egui::Event::Zoom(4.0));
+    h.run();
+    h.hover_at(at);
+    h.run();
+    assert_eq!(h.state().settings().texture_zoom, 8.0);
+    assert_eq!(
+        texel(&h).as_deref(),
+        Some(before.as_str()),
+        "the texel under the pointer moved"
+    );
 }

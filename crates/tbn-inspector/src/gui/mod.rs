@@ -154,6 +154,9 @@ pub struct Inspector {
     textures: HashMap<(usize, bool), Decoded>,
     texture_job: Option<((u64, usize, bool), Job<DecodeResult>)>,
     texture_error: Option<((usize, bool), String)>,
+    /// How far the texture panel's image is scrolled, points (its top-left corner is
+    /// this far up and left of the viewport's).
+    texture_pan: egui::Vec2,
     /// The rasterised UV layout of a large primitive: (generation, mesh, slot, normal slot).
     overlay: Option<((u64, usize, usize, bool), egui::TextureHandle)>,
     load_job: Option<Job<Result<Loaded, String>>>,
@@ -189,6 +192,7 @@ impl Inspector {
             textures: HashMap::new(),
             texture_job: None,
             texture_error: None,
+            texture_pan: egui::Vec2::ZERO,
             overlay: None,
             load_job: None,
             dialog_job: None,

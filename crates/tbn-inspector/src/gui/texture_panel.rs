@@ -102,6 +102,7 @@ impl Inspector {
             );
             if ui.button("Fit").clicked() {
                 self.settings.texture_zoom = 1.0;
+                self.texture_pan = egui::Vec2::ZERO;
             }
         });
         ui.checkbox(
@@ -139,8 +140,6 @@ impl Inspector {
             .find(|d| d.mesh == mesh && d.primitive == mp.index);
         let rgba = &decoded.rgba;
         let (w, h) = (rgba.width() as f32, rgba.height() as f32);
-        let zoom = self.settings.texture_zoom.max(0.1);
-        let size = egui::vec2(w, h) * zoom * (360.0 / w.max(h));
         let mut hover_text = None;
         let pick = self
             .pick
@@ -149,149 +148,172 @@ impl Inspector {
             .cloned();
         let flip_green = self.settings.flip_green;
         let arrows = self.settings.texel_arrows && normal;
-        egui::ScrollArea::both()
-            .id_salt("texture scroll")
-            .max_height(ui.available_height() - 90.0)
-            .show(ui, |ui| {
-                let response = ui
-                    .add(egui::Image::new((decoded.handle.id(), size)).sense(egui::Sense::hover()));
-                let rect = response.rect;
-                let painter = ui.painter_at(rect);
-                let convention = prim.uv_convention;
-                // Image space: x = u, y = v for glTF (top-left origin), y = 1 − v for OBJ.
-                let to_screen = |uv: glam::Vec2| {
-                    let y = match convention {
-                        tbn_core::UvConvention::TopLeft => uv.y,
-                        tbn_core::UvConvention::BottomLeft => 1.0 - uv.y,
-                    };
-                    rect.min + egui::vec2(uv.x * rect.width(), y * rect.height())
+        // The viewport: drag to pan, wheel (or ctrl + wheel, or a pinch) to zoom around the
+        // pointer, so the texel under it stays put.
+        let view_size = egui::vec2(
+            ui.available_width(),
+            (ui.available_height() - 90.0).max(120.0),
+        );
+        let (viewport, response) = ui.allocate_exact_size(view_size, egui::Sense::click_and_drag());
+        response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Image, true, "texture"));
+        if response.dragged() {
+            self.texture_pan -= response.drag_delta();
+        }
+        if let Some(pos) = response.hover_pos() {
+            let (wheel, pinch) = ui.input(|i| (i.smooth_scroll_delta.y, i.zoom_delta()));
+            let factor = pinch * (wheel * 0.002).exp();
+            if factor != 1.0 {
+                let old = self.settings.texture_zoom.max(0.1);
+                let new = (old * factor).clamp(0.1, 128.0);
+                let p = pos - viewport.min;
+                self.texture_pan = (self.texture_pan + p) * (new / old) - p;
+                self.settings.texture_zoom = new;
+            }
+        }
+        let size = egui::vec2(w, h) * self.settings.texture_zoom.max(0.1) * (360.0 / w.max(h));
+        // Keep some of the image in view.
+        let most = (size - egui::vec2(32.0, 32.0)).max(egui::Vec2::ZERO);
+        let least = (egui::vec2(32.0, 32.0) - viewport.size()).min(most);
+        self.texture_pan = self.texture_pan.clamp(least, most);
+        let rect = egui::Rect::from_min_size(viewport.min - self.texture_pan, size);
+        {
+            let painter = ui.painter_at(viewport);
+            painter.rect_filled(viewport, 0.0, egui::Color32::from_gray(16));
+            painter.image(
+                decoded.handle.id(),
+                rect,
+                egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)),
+                egui::Color32::WHITE,
+            );
+            let convention = prim.uv_convention;
+            // Image space: x = u, y = v for glTF (top-left origin), y = 1 − v for OBJ.
+            let to_screen = |uv: glam::Vec2| {
+                let y = match convention {
+                    tbn_core::UvConvention::TopLeft => uv.y,
+                    tbn_core::UvConvention::BottomLeft => 1.0 - uv.y,
                 };
-                let texel = rect.width() / w;
-                if arrows && texel >= ARROW_TEXEL_POINTS {
-                    draw_arrows(&painter, ui.clip_rect(), rect, rgba, flip_green);
+                rect.min + egui::vec2(uv.x * rect.width(), y * rect.height())
+            };
+            let texel = rect.width() / w;
+            if arrows && texel >= ARROW_TEXEL_POINTS {
+                draw_arrows(&painter, viewport, rect, rgba, flip_green);
+            }
+            if normal && let Some(hints) = &decoded.hints {
+                // Tiles that read green-down, outlined.
+                for t in hints.tiles.iter().filter(|t| t.green == GreenGuess::Down) {
+                    let min = rect.min + egui::vec2(t.x as f32, t.y as f32) * texel;
+                    let r = egui::Rect::from_min_size(min, egui::Vec2::splat(TILE as f32 * texel))
+                        .intersect(rect);
+                    painter.rect_stroke(
+                        r,
+                        0.0,
+                        egui::Stroke::new(1.0, TILE_DOWN),
+                        egui::StrokeKind::Inside,
+                    );
                 }
-                if normal && let Some(hints) = &decoded.hints {
-                    // Tiles that read green-down, outlined.
-                    for t in hints.tiles.iter().filter(|t| t.green == GreenGuess::Down) {
-                        let min = rect.min + egui::vec2(t.x as f32, t.y as f32) * texel;
-                        let r =
-                            egui::Rect::from_min_size(min, egui::Vec2::splat(TILE as f32 * texel))
-                                .intersect(rect);
-                        painter.rect_stroke(
-                            r,
-                            0.0,
-                            egui::Stroke::new(1.0, TILE_DOWN),
-                            egui::StrokeKind::Inside,
+            }
+            let uv_set = slot_uv_set(self.scene.material_of(prim), normal);
+            if let Some(uvs) = prim.uvs(uv_set) {
+                let tri = |t: usize| -> Option<[glam::Vec2; 3]> {
+                    let i = prim.indices.get(3 * t..3 * t + 3)?;
+                    Some(
+                        [
+                            uvs.get(i[0] as usize)?,
+                            uvs.get(i[1] as usize)?,
+                            uvs.get(i[2] as usize)?,
+                        ]
+                        .map(|x| *x),
+                    )
+                };
+                let n_tri = prim.indices.len() / 3;
+                let visible = viewport.intersect(rect);
+                let seen = |p: &[egui::Pos2; 3]| {
+                    let r = egui::Rect::from_points(p);
+                    r.intersects(visible)
+                };
+                let colour = |c: uv_overlay::Rgba| {
+                    egui::Color32::from_rgba_unmultiplied(c[0], c[1], c[2], c[3])
+                };
+                match &overlay {
+                    // Zoomed out on a large layout: the rasterised overlay.
+                    Some(handle) if texel < VECTOR_TEXEL_POINTS => {
+                        painter.image(
+                            handle.id(),
+                            rect,
+                            egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)),
+                            egui::Color32::WHITE,
                         );
                     }
-                }
-                let uv_set = slot_uv_set(self.scene.material_of(prim), normal);
-                if let Some(uvs) = prim.uvs(uv_set) {
-                    let tri = |t: usize| -> Option<[glam::Vec2; 3]> {
-                        let i = prim.indices.get(3 * t..3 * t + 3)?;
-                        Some(
-                            [
-                                uvs.get(i[0] as usize)?,
-                                uvs.get(i[1] as usize)?,
-                                uvs.get(i[2] as usize)?,
-                            ]
-                            .map(|x| *x),
-                        )
-                    };
-                    let n_tri = prim.indices.len() / 3;
-                    let visible = ui.clip_rect().intersect(rect);
-                    let seen = |p: &[egui::Pos2; 3]| {
-                        let r = egui::Rect::from_points(p);
-                        r.intersects(visible)
-                    };
-                    let colour = |c: uv_overlay::Rgba| {
-                        egui::Color32::from_rgba_unmultiplied(c[0], c[1], c[2], c[3])
-                    };
-                    match &overlay {
-                        // Zoomed out on a large layout: the rasterised overlay.
-                        Some(handle) if texel < VECTOR_TEXEL_POINTS => {
-                            painter.image(
-                                handle.id(),
-                                rect,
-                                egui::Rect::from_min_max(
-                                    egui::pos2(0.0, 0.0),
-                                    egui::pos2(1.0, 1.0),
-                                ),
-                                egui::Color32::WHITE,
-                            );
+                    // Otherwise the visible triangles as lines.
+                    _ => {
+                        for t in 0..n_tri {
+                            let Some(uv) = tri(t) else { continue };
+                            let p = uv.map(to_screen);
+                            if !seen(&p) {
+                                continue;
+                            }
+                            let c = colour(uv_overlay::triangle_colour(uv, convention));
+                            painter.add(egui::Shape::closed_line(
+                                p.to_vec(),
+                                egui::Stroke::new(1.0, c),
+                            ));
                         }
-                        // Otherwise the visible triangles as lines.
-                        _ => {
-                            for t in 0..n_tri {
-                                let Some(uv) = tri(t) else { continue };
-                                let p = uv.map(to_screen);
-                                if !seen(&p) {
-                                    continue;
+                        // UV seams, both sides, over the triangles.
+                        if let Some(d) = diagnostics {
+                            for &(t, k) in &d.seam_edges {
+                                let Some(uv) = tri(t as usize) else { continue };
+                                let (a, b) = (
+                                    to_screen(uv[k as usize]),
+                                    to_screen(uv[(k as usize + 1) % 3]),
+                                );
+                                if egui::Rect::from_two_pos(a, b).intersects(visible) {
+                                    painter.line_segment(
+                                        [a, b],
+                                        egui::Stroke::new(2.0, colour(uv_overlay::SEAM)),
+                                    );
                                 }
-                                let c = colour(uv_overlay::triangle_colour(uv, convention));
-                                painter.add(egui::Shape::closed_line(
-                                    p.to_vec(),
-                                    egui::Stroke::new(1.0, c),
+                            }
+                        }
+                    }
+                }
+                // The picked triangle and its island.
+                if let Some(pick) = &pick {
+                    if let Some(d) = diagnostics
+                        && let Some(&island) = d.triangle_island.get(pick.triangle)
+                    {
+                        let fill = egui::Color32::from_rgba_unmultiplied(0, 230, 255, 40);
+                        for (t, _) in d
+                            .triangle_island
+                            .iter()
+                            .enumerate()
+                            .filter(|&(_, &i)| i == island)
+                            .take(MAX_FILLED)
+                        {
+                            if let Some(uv) = tri(t) {
+                                painter.add(egui::Shape::convex_polygon(
+                                    uv.map(to_screen).to_vec(),
+                                    fill,
+                                    egui::Stroke::NONE,
                                 ));
                             }
-                            // UV seams, both sides, over the triangles.
-                            if let Some(d) = diagnostics {
-                                for &(t, k) in &d.seam_edges {
-                                    let Some(uv) = tri(t as usize) else { continue };
-                                    let (a, b) = (
-                                        to_screen(uv[k as usize]),
-                                        to_screen(uv[(k as usize + 1) % 3]),
-                                    );
-                                    if egui::Rect::from_two_pos(a, b).intersects(visible) {
-                                        painter.line_segment(
-                                            [a, b],
-                                            egui::Stroke::new(2.0, colour(uv_overlay::SEAM)),
-                                        );
-                                    }
-                                }
-                            }
                         }
                     }
-                    // The picked triangle and its island.
-                    if let Some(pick) = &pick {
-                        if let Some(d) = diagnostics
-                            && let Some(&island) = d.triangle_island.get(pick.triangle)
-                        {
-                            let fill = egui::Color32::from_rgba_unmultiplied(0, 230, 255, 40);
-                            for (t, _) in d
-                                .triangle_island
-                                .iter()
-                                .enumerate()
-                                .filter(|&(_, &i)| i == island)
-                                .take(MAX_FILLED)
-                            {
-                                if let Some(uv) = tri(t) {
-                                    painter.add(egui::Shape::convex_polygon(
-                                        uv.map(to_screen).to_vec(),
-                                        fill,
-                                        egui::Stroke::NONE,
-                                    ));
-                                }
-                            }
-                        }
-                        if let Some(uv) = tri(pick.triangle) {
-                            let p = uv.map(to_screen);
-                            for k in 0..3 {
-                                painter.line_segment(
-                                    [p[k], p[(k + 1) % 3]],
-                                    egui::Stroke::new(2.5, PICK),
-                                );
-                            }
-                        }
-                        if let Some(uv) = uvs.get(pick.vertex as usize) {
-                            painter.circle_filled(to_screen(*uv), 4.0, PICK);
+                    if let Some(uv) = tri(pick.triangle) {
+                        let p = uv.map(to_screen);
+                        for k in 0..3 {
+                            painter
+                                .line_segment([p[k], p[(k + 1) % 3]], egui::Stroke::new(2.5, PICK));
                         }
                     }
+                    if let Some(uv) = uvs.get(pick.vertex as usize) {
+                        painter.circle_filled(to_screen(*uv), 4.0, PICK);
+                    }
                 }
-                if let Some(pos) = response.hover_pos() {
-                    hover_text = texel_text(rgba, rect, pos, normal, flip_green);
-                }
-            });
+            }
+            if let Some(pos) = response.hover_pos() {
+                hover_text = texel_text(rgba, rect, pos, normal, flip_green);
+            }
+        }
         ui.label(hover_text.unwrap_or_else(|| "Hover a texel to decode it.".to_owned()));
         ui.label(
             "UVs: grey = normal, red = mirrored (w = −1), yellow = zero area, orange = outside [0, 1], \
