@@ -385,3 +385,21 @@ fn zooming_the_texture_keeps_the_texel_under_the_pointer() {
         "the texel under the pointer moved"
     );
 }
+
+#[test]
+fn without_a_desktop_portal_the_open_button_points_to_the_path_field() {
+    // Where a session bus exists a real dialog may open and wait for a person.
+    if std::env::var_os("DBUS_SESSION_BUS_ADDRESS").is_some() {
+        eprintln!("skipping: a session bus is present, the dialog could open for real");
+        return;
+    }
+    let Some(mut h) = harness(Loaded::builtin(), Settings::default(), 1280.0, 800.0) else {
+        return;
+    };
+    settle(&mut h);
+    h.get_by_label("Open…").click();
+    settle(&mut h);
+    let e = h.state().error().expect("a notice").to_owned();
+    assert!(e.contains("Path field"), "{e}");
+    assert_eq!(h.state().title(), "built-in brick scene");
+}

@@ -66,6 +66,11 @@ impl<T: Send + 'static> Job<T> {
         )
     }
 
+    /// How long the job has been running.
+    pub(crate) fn elapsed(&self) -> std::time::Duration {
+        self.started.elapsed()
+    }
+
     /// What the job does.
     pub(crate) fn what(&self) -> &str {
         &self.what

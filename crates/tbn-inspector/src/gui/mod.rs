@@ -40,6 +40,10 @@ use picking::Pick;
 use texture_panel::{DecodeResult, Decoded};
 use viewport::{Orbit, UploadKey, Viewport};
 
+/// Shown when the file dialog cannot open.
+const NO_DIALOG: &str = "No file dialog could be opened (it needs an XDG desktop portal): type the \
+                         path into the Path field, or drop the file on the window.";
+
 /// How the app was started.
 pub struct Launch {
     /// The file to open (the built-in scene when `None`).
@@ -390,7 +394,16 @@ impl Inspector {
                     self.dialog_job = None;
                     self.open(&path, ctx);
                 }
-                Poll::Done(None) | Poll::Lost => {
+                Poll::Done(None) => {
+                    // A dialog that closes at once never opened: rfd returns nothing
+                    // without an XDG desktop portal.
+                    if job.elapsed() < std::time::Duration::from_millis(500) {
+                        self.error = Some(NO_DIALOG.to_owned());
+                    }
+                    self.dialog_job = None;
+                }
+                Poll::Lost => {
+                    self.error = Some(NO_DIALOG.to_owned());
                     self.dialog_job = None;
                 }
             }
