@@ -78,10 +78,12 @@ pub(crate) fn rasterize(
     };
     let mut line = |a: Vec2, b: Vec2, c: Rgba, width: i64| {
         let (a, b) = (a * size, b * size);
-        if !(a.is_finite() && b.is_finite()) {
+        // Only the part inside the image is stepped along: UVs far outside [0, 1] (tiling,
+        // or garbage) cost no more than a line across the image.
+        let Some((a, b)) = clip(a, b, size) else {
             return;
-        }
-        let steps = (b - a).abs().max_element().ceil().clamp(1.0, 1e5) as i64;
+        };
+        let steps = (b - a).abs().max_element().ceil().max(1.0) as i64;
         for s in 0..=steps {
             let p = a + (b - a) * (s as f32 / steps as f32);
             // u or v = 1 is the last pixel, not one past it.
@@ -108,6 +110,36 @@ pub(crate) fn rasterize(
         line(to_image(a, convention), to_image(b, convention), SEAM, 2);
     }
     out
+}
+
+/// Liang–Barsky: the part of segment a–b inside [0, size.x] × [0, size.y], if any; `None`
+/// for non-finite ends too.
+fn clip(a: Vec2, b: Vec2, size: Vec2) -> Option<(Vec2, Vec2)> {
+    if !(a.is_finite() && b.is_finite()) {
+        return None;
+    }
+    let d = b - a;
+    let (mut t0, mut t1) = (0.0f32, 1.0f32);
+    for (p, q) in [
+        (-d.x, a.x),
+        (d.x, size.x - a.x),
+        (-d.y, a.y),
+        (d.y, size.y - a.y),
+    ] {
+        if p == 0.0 {
+            if q < 0.0 {
+                return None;
+            }
+        } else {
+            let t = q / p;
+            if p < 0.0 {
+                t0 = t0.max(t);
+            } else {
+                t1 = t1.min(t);
+            }
+        }
+    }
+    (t0 <= t1).then(|| (a + d * t0, a + d * t1))
 }
 
 #[cfg(test)]
@@ -164,6 +196,31 @@ mod tests {
         assert_eq!(alpha(&img, 16, 4, 0), 0);
         let c = triangle_colour([uv[0], uv[1], uv[2]], UvConvention::BottomLeft);
         assert_eq!(c, [255, 60, 60, 255]);
+    }
+
+    #[test]
+    fn segments_are_clipped_to_the_image() {
+        let size = Vec2::new(10.0, 10.0);
+        assert_eq!(
+            clip(Vec2::new(-5.0, 5.0), Vec2::new(15.0, 5.0), size),
+            Some((Vec2::new(0.0, 5.0), Vec2::new(10.0, 5.0)))
+        );
+        assert_eq!(
+            clip(Vec2::new(-5.0, -1.0), Vec2::new(15.0, -1.0), size),
+            None
+        );
+        assert_eq!(clip(Vec2::new(f32::NAN, 0.0), Vec2::ONE, size), None);
+        // A huge layout rasterises in bounded time: every edge is clipped first.
+        let far = Vec2::splat(1e30);
+        let prim = quad(
+            vec![-far, far, Vec2::new(1e30, -1e30), Vec2::ZERO],
+            UvConvention::TopLeft,
+        );
+        let img = rasterize(&prim, 0, &[(0, 0)], 64, 64);
+        assert!(
+            img.iter().any(|&b| b != 0),
+            "the diagonal crosses the image"
+        );
     }
 
     #[test]
