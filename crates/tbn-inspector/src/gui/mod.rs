@@ -36,7 +36,7 @@ pub use settings::{RECENT, Settings};
 
 use comparison::{ComparisonKey, ComparisonRow};
 use jobs::{Job, Poll};
-use picking::Pick;
+use picking::{PanelLines, Pick};
 use texture_panel::{DecodeResult, Decoded};
 use viewport::{Orbit, UploadKey, Viewport};
 
@@ -165,6 +165,8 @@ pub struct Inspector {
     overlay: Option<((u64, usize, usize, bool), egui::TextureHandle)>,
     load_job: Option<Job<Result<Loaded, String>>>,
     dialog_job: Option<Job<Option<PathBuf>>>,
+    /// The picked vertex's panel lines, computed on a worker thread.
+    pick_job: Option<Job<(Pick, PanelLines)>>,
     open_path: String,
     /// The host clears the window with the panel colour, so the panels skip their fills.
     host_clears: bool,
@@ -200,6 +202,7 @@ impl Inspector {
             overlay: None,
             load_job: None,
             dialog_job: None,
+            pick_job: None,
             open_path: String::new(),
             host_clears: false,
         };
@@ -249,6 +252,7 @@ impl Inspector {
             || self.cmp_job.is_some()
             || self.texture_job.is_some()
             || self.dialog_job.is_some()
+            || self.pick_job.is_some()
             || self.viewport.as_ref().is_some_and(|v| v.job.is_some())
             || self.viewport.as_ref().is_some_and(|v| {
                 v.gpu.as_ref().map(|(k, _)| *k) != Some(self.upload_key())
@@ -265,6 +269,7 @@ impl Inspector {
         self.diagnostics = loaded.diagnostics;
         self.generation += 1;
         self.pick = None;
+        self.pick_job = None;
         self.highlight.clear();
         self.textures.clear();
         self.texture_error = None;
@@ -386,6 +391,25 @@ impl Inspector {
             }
         } else if self.settings.flip_v != self.scene_flip_v {
             self.reinterpret_uvs(ctx);
+        }
+        if let Some(job) = &self.pick_job {
+            match job.poll() {
+                Poll::Pending => {}
+                Poll::Done((pick, lines)) => {
+                    self.pick_job = None;
+                    // Unless another click came meanwhile.
+                    if let Some(p) = &mut self.pick
+                        && (p.mesh, p.slot, p.triangle, p.vertex)
+                            == (pick.mesh, pick.slot, pick.triangle, pick.vertex)
+                    {
+                        p.lines = lines;
+                    }
+                }
+                Poll::Lost => {
+                    self.pick_job = None;
+                    self.error = Some("describing the picked vertex failed".to_owned());
+                }
+            }
         }
         if let Some(job) = &self.dialog_job {
             match job.poll() {
@@ -567,6 +591,12 @@ impl Inspector {
                 ui.label("Click the model to pick a vertex.");
             }
             Some(p) => {
+                if let Some(job) = &self.pick_job {
+                    ui.horizontal(|ui| {
+                        ui.spinner();
+                        ui.label(job.label());
+                    });
+                }
                 for (text, warn) in &p.lines {
                     if *warn {
                         ui.colored_label(egui::Color32::from_rgb(230, 180, 60), text);

@@ -8,6 +8,9 @@ use glam::{Vec3, Vec4};
 use tbn_core::Scene;
 use tbn_core::diagnostics::PrimitiveDiagnostics;
 
+/// The panel's text, line by line; `true` marks a warning.
+pub(crate) type PanelLines = Vec<(String, bool)>;
+
 /// What a click found, with the panel's lines.
 #[derive(Clone, Debug)]
 pub(crate) struct Pick {
@@ -23,8 +26,8 @@ pub(crate) struct Pick {
     pub(crate) vertex: u32,
     /// World positions of the triangle's corners, for the highlight.
     pub(crate) corners: [Vec3; 3],
-    /// The panel's text, line by line; `true` marks a warning.
-    pub(crate) lines: Vec<(String, bool)>,
+    /// The panel's text (filled in by [`describe`]).
+    pub(crate) lines: PanelLines,
 }
 
 /// Möller–Trumbore: distance along the ray to the triangle, if it is hit in front.
@@ -51,19 +54,13 @@ pub(crate) fn hit(origin: Vec3, dir: Vec3, p: [Vec3; 3]) -> Option<f32> {
     (t > 0.0).then_some(t)
 }
 
-/// The nearest triangle under the ray and its corner closest to the hit point, with the
-/// panel's details.
+/// The nearest triangle under the ray and its corner closest to the hit point (the panel's
+/// lines are left to [`describe`]).
 ///
 /// With `cull` on, faces the renderer does not draw (back faces of single-sided glTF
 /// materials, see [`tbn_render::Placed::cull_face`]) cannot be picked: the click goes
 /// through them, as the eye does.
-pub(crate) fn pick_at(
-    scene: &Scene,
-    diagnostics: &[PrimitiveDiagnostics],
-    origin: Vec3,
-    dir: Vec3,
-    cull: bool,
-) -> Option<Pick> {
+pub(crate) fn pick_at(scene: &Scene, origin: Vec3, dir: Vec3, cull: bool) -> Option<Pick> {
     let mut best: Option<(f32, Pick)> = None;
     for (k, place) in tbn_render::placed_primitives(scene).iter().enumerate() {
         let Some(mp) = place.primitive(scene) else {
@@ -106,9 +103,7 @@ pub(crate) fn pick_at(
             }
         }
     }
-    let (_, mut pick) = best?;
-    pick.lines = describe(scene, diagnostics, &pick);
-    Some(pick)
+    best.map(|(_, pick)| pick)
 }
 
 fn tri_positions(prim: &tbn_core::Primitive, tri: &[u32]) -> Option<[Vec3; 3]> {
@@ -120,12 +115,13 @@ fn f3(x: Vec3) -> String {
     format!("({:.4}, {:.4}, {:.4})", x.x, x.y, x.z)
 }
 
-/// The panel's lines for a pick.
-fn describe(
+/// The panel's lines for a pick. Runs MikkTSpace (the reference) on the whole primitive,
+/// so the inspector calls it on a worker thread.
+pub(crate) fn describe(
     scene: &Scene,
     diagnostics: &[PrimitiveDiagnostics],
     pick: &Pick,
-) -> Vec<(String, bool)> {
+) -> PanelLines {
     let mut out = Vec::new();
     let Some(mp) = scene
         .meshes
@@ -296,17 +292,17 @@ mod tests {
         let at = Vec3::new(0.25, 0.25, 0.0);
         let front = at + Vec3::Z;
         let behind = at - Vec3::Z;
-        assert!(pick_at(&scene, &[], front, -Vec3::Z, true).is_some());
-        assert!(pick_at(&scene, &[], behind, Vec3::Z, true).is_none());
+        assert!(pick_at(&scene, front, -Vec3::Z, true).is_some());
+        assert!(pick_at(&scene, behind, Vec3::Z, true).is_none());
         // Culling off, or a double-sided material: both sides.
-        assert!(pick_at(&scene, &[], behind, Vec3::Z, false).is_some());
+        assert!(pick_at(&scene, behind, Vec3::Z, false).is_some());
         scene.materials[0].double_sided = true;
-        assert!(pick_at(&scene, &[], behind, Vec3::Z, true).is_some());
+        assert!(pick_at(&scene, behind, Vec3::Z, true).is_some());
         // A mirroring placement swaps the sides.
         scene.materials[0].double_sided = false;
         scene.instances[0].transform = glam::Mat4::from_scale(Vec3::new(1.0, 1.0, -1.0));
-        assert!(pick_at(&scene, &[], behind, Vec3::Z, true).is_some());
-        assert!(pick_at(&scene, &[], front, -Vec3::Z, true).is_none());
+        assert!(pick_at(&scene, behind, Vec3::Z, true).is_some());
+        assert!(pick_at(&scene, front, -Vec3::Z, true).is_none());
     }
 
     #[test]
@@ -323,7 +319,8 @@ mod tests {
         });
         let n = (p[1] - p[0]).cross(p[2] - p[0]).normalize();
         let origin = (p[0] + p[1] + p[2]) / 3.0 + n * 100.0;
-        let pick = pick_at(&scene, &diagnostics, origin, -n, true).expect("hits");
+        let mut pick = pick_at(&scene, origin, -n, true).expect("hits");
+        pick.lines = describe(&scene, &diagnostics, &pick);
         // The picked corner is a vertex of the picked triangle, nearest the ray.
         let prim = &scene.meshes[pick.mesh].primitives[pick.slot].primitive;
         let tri = &prim.indices[3 * pick.triangle..3 * pick.triangle + 3];
@@ -332,6 +329,6 @@ mod tests {
         assert!(pick.lines.iter().any(|l| l.0.starts_with("MikkTSpace T")));
         assert!(pick.lines.iter().any(|l| l.0.starts_with("UV island")));
         // Nothing behind the camera.
-        assert!(pick_at(&scene, &diagnostics, origin, n, true).is_none());
+        assert!(pick_at(&scene, origin, n, true).is_none());
     }
 }

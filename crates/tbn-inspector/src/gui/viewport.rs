@@ -392,13 +392,21 @@ impl Inspector {
             let near = inv.project_point3(ndc.extend(0.0));
             let far = inv.project_point3(ndc.extend(1.0));
             if let Some(dir) = (far - near).try_normalize() {
-                self.pick = super::picking::pick_at(
-                    &self.scene,
-                    &self.diagnostics,
-                    near,
-                    dir,
-                    !self.settings.show_back_faces,
-                );
+                self.pick =
+                    super::picking::pick_at(&self.scene, near, dir, !self.settings.show_back_faces);
+                self.pick_job = self.pick.clone().map(|pick| {
+                    let scene = self.scene.clone();
+                    let diagnostics: Vec<_> = self
+                        .diagnostics
+                        .iter()
+                        .filter(|d| d.mesh == pick.mesh)
+                        .cloned()
+                        .collect();
+                    Job::spawn("describing the picked vertex", ui.ctx(), move || {
+                        let lines = super::picking::describe(&scene, &diagnostics, &pick);
+                        (pick, lines)
+                    })
+                });
             }
         }
     }
