@@ -21,8 +21,8 @@ pub(crate) struct PreparedPrimitive {
     pub(crate) uvs: Vec<Vec2>,
     pub(crate) tangents: Option<Vec<Vec4>>,
     pub(crate) bitangents: Option<Vec<Vec3>>,
-    /// Per output vertex: the angle to `UploadOptions::diff_against`, degrees (180 where
-    /// the signs differ).
+    /// Per output vertex: the largest angle, over the corners that use it, to
+    /// `UploadOptions::diff_against`, degrees (180 where the signs differ).
     pub(crate) diff: Option<Vec<f32>>,
     pub(crate) indices: Vec<u32>,
     pub(crate) transform: Mat4,
@@ -151,7 +151,20 @@ pub fn prepare(scene: &Scene, options: &UploadOptions) -> Result<PreparedScene, 
                 None => TangentPolicy::Auto,
             };
             let decision = policy::decide(scene, prim, pol);
-            let resolved = policy::resolve(prim, &decision)?;
+            let resolved = match (&decision, options.method) {
+                // The decision names the method by its CLI name, which does not carry
+                // Lengyel's weighting: generate with the method asked for.
+                (Decision::Generate { uv_set, .. }, Some(m)) => {
+                    Resolved::Generated(tbn_core::generate(
+                        prim,
+                        &tbn_core::TangentOptions {
+                            uv_set: *uv_set,
+                            ..tbn_core::TangentOptions::new(m)
+                        },
+                    )?)
+                }
+                _ => policy::resolve(prim, &decision)?,
+            };
             // Expand to the output vertices of the tangent method (splits included).
             let (source, indices, tangents): (Vec<u32>, Vec<u32>, Option<Vec<Vec4>>) =
                 match resolved {
@@ -194,16 +207,22 @@ pub fn prepare(scene: &Scene, options: &UploadOptions) -> Result<PreparedScene, 
                             ..tbn_core::TangentOptions::new(method)
                         },
                     )?;
-                    let o = other.per_original_vertex();
-                    let d: Vec<f32> = t
-                        .iter()
-                        .zip(&source)
-                        .map(|(a, &v)| {
-                            let b = o[v as usize];
-                            let ang = tbn_core::diagnostics::angle_deg(a.truncate(), b.truncate());
-                            if a.w != b.w { 180.0 } else { ang }
-                        })
-                        .collect();
+                    // Corner by corner (B may split a vertex where A does not): each output
+                    // vertex of A gets the largest angle over the corners that use it.
+                    let mut d = vec![0.0f32; t.len()];
+                    for (c, &v) in indices.iter().enumerate() {
+                        let (Some(a), Some(slot)) = (t.get(v as usize), d.get_mut(v as usize))
+                        else {
+                            continue;
+                        };
+                        let b = other.corner(c);
+                        let ang = if a.w != b.w {
+                            180.0
+                        } else {
+                            tbn_core::diagnostics::angle_deg(a.truncate(), b.truncate())
+                        };
+                        *slot = slot.max(ang);
+                    }
                     // Sign mismatches (180°) saturate the scale anyway: the top of the
                     // scale is the largest angle where the signs agree.
                     max_diff = d
@@ -291,6 +310,44 @@ mod tests {
     fn prepared_scene_is_send() {
         fn send<T: Send + 'static>() {}
         send::<PreparedScene>();
+    }
+
+    fn diffs(a: tbn_core::TangentMethod, b: tbn_core::TangentMethod) -> (f32, Vec<f32>) {
+        let options = UploadOptions {
+            method: Some(a),
+            all_tangents: true,
+            explicit_bitangents: false,
+            diff_against: Some(b),
+        };
+        let p = prepare(&crate::default_scene(), &options).expect("prepares");
+        let all = p
+            .primitives
+            .iter()
+            .flat_map(|q| q.diff.clone().unwrap_or_default())
+            .collect();
+        (p.max_diff_deg, all)
+    }
+
+    #[test]
+    fn a_method_against_itself_differs_nowhere_even_at_split_vertices() {
+        use tbn_core::TangentMethod as M;
+        // The built-in sphere and torus have UV seams, where MikkTSpace splits vertices.
+        let (max, all) = diffs(M::MikkTSpace, M::MikkTSpace);
+        assert!(!all.is_empty());
+        assert_eq!(max, 0.0);
+        assert!(all.iter().all(|&d| d == 0.0));
+    }
+
+    #[test]
+    fn lengyel_weightings_are_compared_as_asked() {
+        use tbn_core::FaceWeighting as W;
+        use tbn_core::TangentMethod as M;
+        let (same, _) = diffs(M::Lengyel(W::Uniform), M::Lengyel(W::Uniform));
+        assert_eq!(same, 0.0);
+        // Uniform and angle weighting differ on the built-in meshes' uneven triangles (the
+        // method's name alone, "lengyel", would have made both angle-weighted).
+        let (other, _) = diffs(M::Lengyel(W::Uniform), M::Lengyel(W::Angle));
+        assert!(other > 0.0, "{other}");
     }
 
     #[test]
