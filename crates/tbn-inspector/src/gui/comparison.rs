@@ -75,6 +75,15 @@ pub(crate) fn compare(
         if prim.uv_sets.is_empty() {
             continue;
         }
+        // The UV set the normal texture samples with, as the policy and the renderer use.
+        let uv_set = scene
+            .material_of(prim)
+            .and_then(|m| m.normal_texture)
+            .map_or(0, |n| n.texture.uv_set() as usize);
+        let options = |method| tbn_core::TangentOptions {
+            uv_set,
+            ..tbn_core::TangentOptions::new(method)
+        };
         let a_frames: Option<Vec<glam::Vec4>> = match a {
             None => {
                 let d =
@@ -89,12 +98,12 @@ pub(crate) fn compare(
                     _ => None,
                 }
             }
-            Some(method) => tbn_core::generate(prim, &tbn_core::TangentOptions::new(method))
+            Some(method) => tbn_core::generate(prim, &options(method))
                 .ok()
                 .map(|f| (0..prim.indices.len()).map(|c| f.corner(c)).collect()),
         };
         let Some(a) = a_frames else { continue };
-        let Ok(bf) = tbn_core::generate(prim, &tbn_core::TangentOptions::new(b)) else {
+        let Ok(bf) = tbn_core::generate(prim, &options(b)) else {
             continue;
         };
         let stats = AngleStats::per_corner(a.len(), |c| a[c], |c| bf.corner(c));
@@ -242,6 +251,45 @@ mod tests {
             assert_eq!(method_from_name(method_name(Some(m))), Some(m), "{name}");
         }
         assert_eq!(method_from_name(method_name(None)), None);
+    }
+
+    #[test]
+    fn both_sides_use_the_normal_textures_uv_set() {
+        use glam::{Vec2, Vec3};
+        // A quad whose second UV set mirrors u; the normal texture samples set 1.
+        let set0 = vec![Vec2::ZERO, Vec2::X, Vec2::ONE, Vec2::Y];
+        let set1: Vec<Vec2> = set0.iter().map(|uv| Vec2::new(1.0 - uv.x, uv.y)).collect();
+        let prim = tbn_core::Primitive {
+            positions: vec![Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::Y],
+            normals: vec![Vec3::Z; 4],
+            uv_sets: vec![set0, set1],
+            indices: vec![0, 1, 2, 0, 2, 3],
+            material: Some(0),
+            ..Default::default()
+        };
+        let mut scene = Scene::from_primitive(prim);
+        scene.images.push(tbn_core::Image {
+            name: None,
+            source: tbn_core::ImageSource::Path("unused.png".into()),
+        });
+        scene.materials.push(tbn_core::Material {
+            normal_texture: Some(tbn_core::NormalTexture {
+                texture: tbn_core::TextureRef {
+                    image: 0,
+                    tex_coord: 1,
+                    transform: None,
+                },
+                scale: 1.0,
+            }),
+            ..Default::default()
+        });
+        // "As loaded" generates MikkTSpace from set 1; B must read set 1 too.
+        for a in [None, Some(TangentMethod::MikkTSpace)] {
+            let rows = compare(&scene, a, TangentMethod::MikkTSpace);
+            assert_eq!(rows.len(), 1);
+            assert_eq!(rows[0].stats.w_mismatches, 0, "{a:?}");
+            assert_eq!(rows[0].stats.max_deg, 0.0, "{a:?}");
+        }
     }
 
     #[test]

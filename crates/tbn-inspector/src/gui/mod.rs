@@ -128,6 +128,9 @@ impl Loaded {
     }
 }
 
+/// A background load: the asset, or why it could not be read.
+type LoadJob = Job<Result<Loaded, String>>;
+
 /// The inspector app, without the window around it.
 pub struct Inspector {
     title: String,
@@ -163,7 +166,9 @@ pub struct Inspector {
     texture_pan: egui::Vec2,
     /// The rasterised UV layout of a large primitive: (generation, mesh, slot, normal slot).
     overlay: Option<((u64, usize, usize, bool), egui::TextureHandle)>,
-    load_job: Option<Job<Result<Loaded, String>>>,
+    /// Loading a file, or re-reading the scene's UVs (then with the generation it started
+    /// from: a result for an older scene is dropped).
+    load_job: Option<(Option<u64>, LoadJob)>,
     dialog_job: Option<Job<Option<PathBuf>>>,
     /// The picked vertex's panel lines, computed on a worker thread.
     pick_job: Option<Job<(Pick, PanelLines)>>,
@@ -273,6 +278,9 @@ impl Inspector {
         self.highlight.clear();
         self.textures.clear();
         self.texture_error = None;
+        self.texture_job = None;
+        self.texture_primitive = 0;
+        self.texture_pan = egui::Vec2::ZERO;
         self.failed_upload = None;
         if let Some(p) = &self.path {
             let p = p.clone();
@@ -284,9 +292,10 @@ impl Inspector {
     pub fn open(&mut self, path: &Path, ctx: &egui::Context) {
         let path = path.to_path_buf();
         let what = format!("loading {}", path.display());
-        self.load_job = Some(Job::spawn(what, ctx, move || {
+        let job = Job::spawn(what, ctx, move || {
             Loaded::from_path(&path).map_err(|e| format!("cannot open {}: {e}", path.display()))
-        }));
+        });
+        self.load_job = Some((None, job));
     }
 
     /// Makes `path` (a PNG or JPEG) the normal map (or, with the texture panel on base
@@ -351,32 +360,45 @@ impl Inspector {
                 },
             });
         }
+        // An image that does not decode is refused here, before it can break the upload.
+        if let Err(e) = scene.images[image].decode() {
+            self.error = Some(format!("{}: {e}", path.display()));
+            return;
+        }
         let loaded = Loaded::new(
             Arc::new(scene),
             self.title.clone(),
             self.path.clone(),
             false,
         );
-        // The edited scene becomes the original: flipping V again starts from it.
+        // The edited scene becomes the original: flipping V again starts from it, and a
+        // load still running would replace it.
+        self.load_job = None;
         self.settings.flip_v = false;
         self.install(loaded);
         self.settings.texture_panel = true;
     }
 
     fn poll_jobs(&mut self, ctx: &egui::Context) {
-        if let Some(job) = &self.load_job {
+        if let Some((from, job)) = &self.load_job {
+            let from = *from;
             match job.poll() {
                 Poll::Pending => {}
+                // Re-read from a scene that has been replaced since: dropped (and redone
+                // below for the new one if still asked for).
+                Poll::Done(_) if from.is_some_and(|g| g != self.generation) => {
+                    self.load_job = None;
+                }
                 Poll::Done(Ok(loaded)) => {
                     self.load_job = None;
-                    let reinterpret = loaded.flip_v != self.settings.flip_v;
                     self.install(loaded);
-                    self.error = None;
-                    if self.path.is_some() {
-                        self.fit_scene();
-                    }
-                    if reinterpret {
-                        self.reinterpret_uvs(ctx);
+                    // A new file: fitted, and earlier errors are stale. Re-reading the UVs
+                    // keeps the camera and what the window says.
+                    if from.is_none() {
+                        self.error = None;
+                        if self.path.is_some() {
+                            self.fit_scene();
+                        }
                     }
                 }
                 Poll::Done(Err(e)) => {
@@ -447,9 +469,10 @@ impl Inspector {
         } else {
             "reading the UVs as the file says"
         };
-        self.load_job = Some(Job::spawn(what, ctx, move || {
+        let job = Job::spawn(what, ctx, move || {
             Ok(Loaded::new(original, title, path, flip))
-        }));
+        });
+        self.load_job = Some((Some(self.generation), job));
     }
 
     fn file_ui(&mut self, ui: &mut egui::Ui) {
@@ -483,6 +506,8 @@ impl Inspector {
                 }
             });
             if ui.button("Built-in").clicked() {
+                // What was loading would replace it when done.
+                self.load_job = None;
                 self.settings.flip_v = false;
                 self.install(Loaded::builtin());
                 self.fit_scene();
@@ -504,7 +529,7 @@ impl Inspector {
             }
         });
         for label in [
-            self.load_job.as_ref().map(Job::label),
+            self.load_job.as_ref().map(|(_, j)| j.label()),
             self.dialog_job.as_ref().map(|j| j.what().to_owned()),
         ]
         .into_iter()
@@ -657,6 +682,10 @@ impl Inspector {
                     .id_salt("controls scroll")
                     .show(ui, |ui| self.controls(ui));
             });
+        if !self.settings.texture_panel {
+            // Nothing shows it: a decode still running is abandoned.
+            self.texture_job = None;
+        }
         if self.settings.texture_panel {
             egui::Panel::right("texture")
                 .default_size(400.0)

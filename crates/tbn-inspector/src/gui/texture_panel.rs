@@ -73,6 +73,8 @@ impl Inspector {
         });
         let choices = self.texture_choices();
         if choices.is_empty() {
+            // Nothing to show: a decode still running is abandoned.
+            self.texture_job = None;
             ui.label(if self.settings.texture_base_colour {
                 "No primitive has a base colour texture."
             } else {

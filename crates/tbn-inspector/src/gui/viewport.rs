@@ -222,8 +222,16 @@ impl Inspector {
                 .flatten();
             self.settings.line_options(only)
         });
+        let generation = self.generation;
+        let failed = self.failed_upload == Some(self.upload_key());
         let Some(vp) = &mut self.viewport else { return };
-        let Some((_, gpu)) = &vp.gpu else {
+        // Only an upload of the scene shown now (an older one stays while another view of
+        // the same scene is prepared).
+        let Some((_, gpu)) = vp.gpu.as_ref().filter(|(k, _)| k.generation == generation) else {
+            if failed {
+                ui.label("This scene could not be prepared for drawing (the error is above).");
+                return;
+            }
             ui.centered_and_justified(|ui| {
                 ui.horizontal(|ui| {
                     ui.spinner();
@@ -377,7 +385,7 @@ impl Inspector {
         }
         if response.hovered() {
             let scroll = ui.input(|i| i.smooth_scroll_delta.y);
-            self.orbit.distance = (self.orbit.distance * (1.0 - scroll * 0.002)).clamp(0.05, 50.0);
+            self.orbit.distance = (self.orbit.distance * (1.0 - scroll * 0.002)).clamp(1.01, 50.0);
         }
         if response.double_clicked() {
             self.fit_scene();
