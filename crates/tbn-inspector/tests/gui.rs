@@ -403,3 +403,61 @@ fn without_a_desktop_portal_the_open_button_points_to_the_path_field() {
     assert!(e.contains("Path field"), "{e}");
     assert_eq!(h.state().title(), "built-in brick scene");
 }
+
+/// A one-triangle glTF in `dir` whose normal map, `missing.png`, is not there.
+fn gltf_with_a_missing_image(dir: &std::path::Path) -> PathBuf {
+    let floats: [f32; 24] = [
+        0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, // positions
+        0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, // normals
+        0.0, 1.0, 1.0, 1.0, 0.0, 0.0, // uvs
+    ];
+    let bytes: Vec<u8> = floats.iter().flat_map(|f| f.to_le_bytes()).collect();
+    std::fs::write(dir.join("tri.bin"), &bytes).expect("writes");
+    let json = r#"{
+      "asset": {"version": "2.0"},
+      "buffers": [{"uri": "tri.bin", "byteLength": 96}],
+      "bufferViews": [
+        {"buffer": 0, "byteOffset": 0, "byteLength": 36},
+        {"buffer": 0, "byteOffset": 36, "byteLength": 36},
+        {"buffer": 0, "byteOffset": 72, "byteLength": 24}
+      ],
+      "accessors": [
+        {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]},
+        {"bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC3"},
+        {"bufferView": 2, "componentType": 5126, "count": 3, "type": "VEC2"}
+      ],
+      "images": [{"uri": "missing.png"}],
+      "textures": [{"source": 0}],
+      "materials": [{"normalTexture": {"index": 0}}],
+      "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2}, "material": 0}]}],
+      "nodes": [{"mesh": 0}],
+      "scenes": [{"nodes": [0]}],
+      "scene": 0
+    }"#;
+    let path = dir.join("tri.gltf");
+    std::fs::write(&path, json).expect("writes");
+    path
+}
+
+#[test]
+fn a_scene_that_cannot_be_drawn_says_why_instead_of_waiting() {
+    let Some(mut h) = harness(Loaded::builtin(), Settings::default(), 1280.0, 800.0) else {
+        return;
+    };
+    settle(&mut h);
+    let dir = std::env::temp_dir().join(format!("tbn-gui-missing-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let file = gltf_with_a_missing_image(&dir);
+    let ctx = h.ctx.clone();
+    h.state_mut().open(&file, &ctx);
+    // Loading reads no pixels, so it succeeds; preparing the upload decodes the map.
+    settle(&mut h);
+    assert_eq!(h.state().title(), file.display().to_string());
+    let e = h.state().error().expect("an error").to_owned();
+    assert!(e.contains("missing.png"), "{e}");
+    assert!(
+        h.query_by_label_contains("could not be prepared for drawing")
+            .is_some()
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
