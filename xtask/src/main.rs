@@ -15,25 +15,7 @@ fn main() -> Result<()> {
     match args.first().map(String::as_str) {
         Some("test") => test(&root, &args[1..]),
         Some("build") => cargo(&root, &["build", "--workspace", "--release"]),
-        Some("assets") => {
-            let dir = root.join("assets");
-            let dir = dir.to_string_lossy();
-            let mut a = vec![
-                "run",
-                "--locked",
-                "-q",
-                "-p",
-                "tbn-render",
-                "--example",
-                "assets",
-                "--",
-            ];
-            if args.iter().any(|a| a == "--check") {
-                a.push("--check");
-            }
-            a.push(&dir);
-            cargo(&root, &a)
-        }
+        Some("assets") => generated_assets(&root, args.iter().any(|a| a == "--check")),
         Some("snapshots") => snapshots(&root, args.iter().any(|a| a == "--accept")),
         Some("bench") => {
             prepare_gpu()?;
@@ -142,23 +124,28 @@ fn test(root: &Path, extra: &[String]) -> Result<()> {
             "--check",
         ],
     )?;
-    let assets = root.join("assets");
-    let assets = assets.to_string_lossy();
-    cargo(
-        root,
-        &[
-            "run",
-            "--locked",
-            "-q",
-            "-p",
-            "tbn-render",
-            "--example",
-            "assets",
-            "--",
-            "--check",
-            &assets,
-        ],
-    )
+    generated_assets(root, true)
+}
+
+/// Writes the built-in scene's textures into `assets/`, or with `check` verifies them.
+fn generated_assets(root: &Path, check: bool) -> Result<()> {
+    let dir = root.join("assets");
+    let dir = dir.to_string_lossy();
+    let mut a = vec![
+        "run",
+        "--locked",
+        "-q",
+        "-p",
+        "tbn-render",
+        "--example",
+        "assets",
+        "--",
+    ];
+    if check {
+        a.push("--check");
+    }
+    a.push(&dir);
+    cargo(root, &a)
 }
 
 /// Pending snapshots: image goldens that a test rewrote as `NAME.new.png` (with

@@ -18,6 +18,19 @@ pub fn dir() -> Result<PathBuf, PathBuf> {
     if dir.is_dir() { Ok(dir) } else { Err(dir) }
 }
 
+/// The assets folder for a test that skips without it: `None` after printing a notice
+/// (to stderr) that names the folder looked at.
+pub fn dir_or_skip() -> Option<PathBuf> {
+    dir()
+        .map_err(|d| {
+            eprintln!(
+                "skipping: shared assets not found at {} (set TBN_ASSETS)",
+                d.display()
+            )
+        })
+        .ok()
+}
+
 /// Every asset file of the shared folder the tests open, relative to [`dir`]: the glTF,
 /// GLB and OBJ files of all eleven sample assets.
 pub const FILES: [&str; 11] = [

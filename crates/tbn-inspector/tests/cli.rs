@@ -17,14 +17,7 @@ fn stdout(o: &Output) -> String {
 }
 
 fn assets() -> Option<PathBuf> {
-    tbn_core::shared_assets::dir()
-        .map_err(|d| {
-            eprintln!(
-                "skipping: shared assets not found at {} (set TBN_ASSETS)",
-                d.display()
-            )
-        })
-        .ok()
+    tbn_core::shared_assets::dir_or_skip()
 }
 
 /// A scratch folder for hand-made input files.

@@ -211,8 +211,7 @@ fn opening_a_missing_file_reports_it_and_keeps_the_scene() {
 
 #[test]
 fn shared_assets_open_in_the_background_and_remember_the_file() {
-    let Ok(dir) = tbn_core::shared_assets::dir() else {
-        eprintln!("shared assets not found: skipping (set TBN_ASSETS)");
+    let Some(dir) = tbn_core::shared_assets::dir_or_skip() else {
         return;
     };
     let file = dir.join("NormalTangentMirrorTest/glTF-Binary/NormalTangentMirrorTest.glb");
@@ -250,8 +249,7 @@ fn shared_assets_open_in_the_background_and_remember_the_file() {
 /// without an error; ToyCar's normal map gets the mixed-convention hint.
 #[test]
 fn every_shared_asset_opens_with_its_texture_panel() {
-    let Ok(dir) = tbn_core::shared_assets::dir() else {
-        eprintln!("shared assets not found: skipping (set TBN_ASSETS)");
+    let Some(dir) = tbn_core::shared_assets::dir_or_skip() else {
         return;
     };
     let settings = Settings {
@@ -328,7 +326,7 @@ fn a_dropped_png_becomes_the_normal_map_and_a_dropped_model_opens() {
         "the dropped flat map is shown"
     );
     // A model dropped next opens in the background.
-    if let Ok(assets) = tbn_core::shared_assets::dir() {
+    if let Some(assets) = tbn_core::shared_assets::dir_or_skip() {
         let cube = assets.join("LearnWgpuCube/cube.obj");
         h.input_mut()
             .dropped_files
@@ -336,8 +334,6 @@ fn a_dropped_png_becomes_the_normal_map_and_a_dropped_model_opens() {
         settle(&mut h);
         assert_eq!(h.state().error(), None);
         assert_eq!(h.state().title(), cube.display().to_string());
-    } else {
-        eprintln!("shared assets not found: the model drop is not tried");
     }
     // A file that is not a model: the error names it, the scene stays.
     let before = h.state().title().to_owned();

@@ -473,14 +473,7 @@ fn default_scene_in_every_view_matches_goldens() {
 }
 
 fn assets() -> Option<PathBuf> {
-    tbn_core::shared_assets::dir()
-        .map_err(|d| {
-            eprintln!(
-                "skipping: shared assets not found at {} (set TBN_ASSETS)",
-                d.display()
-            )
-        })
-        .ok()
+    tbn_core::shared_assets::dir_or_skip()
 }
 
 #[test]

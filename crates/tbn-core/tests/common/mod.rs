@@ -230,17 +230,9 @@ pub fn random_mesh(rng: &mut Rng, adversarial: bool) -> Primitive {
     primitive(positions, normals, uvs, indices)
 }
 
-/// The shared assets folder (`$TBN_ASSETS`, else `../shared/assets` from the repository
-/// root), or `None` after printing a notice when it is absent.
+/// The shared assets folder, or `None` after a notice ([`tbn_core::shared_assets::dir_or_skip`]).
 pub fn assets() -> Option<PathBuf> {
-    tbn_core::shared_assets::dir()
-        .map_err(|d| {
-            eprintln!(
-                "skipping: shared assets not found at {} (set TBN_ASSETS)",
-                d.display()
-            )
-        })
-        .ok()
+    tbn_core::shared_assets::dir_or_skip()
 }
 
 /// Two unit quads facing +Z sharing the edge x = 1; the right one mirrors u (u runs 1 → 0
