@@ -22,7 +22,9 @@ pub mod textures;
 
 pub use camera::{Bounds, Camera, Projection};
 pub use default_scene::default_scene;
-pub use prepare::{Placed, PreparedScene, placed_primitives, prepare};
+pub use prepare::{
+    Placed, PreparedScene, TextureCache, placed_primitives, prepare, prepare_cached,
+};
 pub use renderer::{
     GpuScene, LineOptions, RenderOptions, RenderTarget, Renderer, ShadingSpace, UploadOptions,
     View, line_vertices,

@@ -4,6 +4,7 @@
 //! it in the background); [`crate::Renderer::upload_prepared`] then only creates buffers.
 
 use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
 
 use glam::{Mat4, Vec2, Vec3, Vec4};
 use tbn_core::policy::{self, Decision, Resolved, TangentPolicy};
@@ -106,7 +107,7 @@ pub fn placed_primitives(scene: &Scene) -> Vec<Placed> {
 /// be made on a worker thread.
 pub struct PreparedScene {
     pub(crate) primitives: Vec<PreparedPrimitive>,
-    pub(crate) textures: Vec<TextureData>,
+    pub(crate) textures: Vec<Arc<TextureData>>,
     /// Bounds of the placed geometry (world space).
     pub bounds: Bounds,
     /// The decision made for each primitive, in upload order.
@@ -117,6 +118,35 @@ pub struct PreparedScene {
     pub max_diff_deg: f32,
 }
 
+/// Decoded textures with their mips, by (image index, as normal map), kept between the
+/// uploads of one scene: preparing it again for another view decodes nothing twice. The
+/// keys are image indices, so a cache belongs to one scene; start a new one when the
+/// scene's images change.
+#[derive(Default)]
+pub struct TextureCache(Mutex<HashMap<(usize, bool), Arc<TextureData>>>);
+
+impl TextureCache {
+    /// How many decoded textures it holds.
+    pub fn len(&self) -> usize {
+        self.0.lock().map_or(0, |m| m.len())
+    }
+
+    /// Holds none.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    fn get(&self, key: (usize, bool)) -> Option<Arc<TextureData>> {
+        self.0.lock().ok()?.get(&key).cloned()
+    }
+
+    fn insert(&self, key: (usize, bool), data: Arc<TextureData>) {
+        if let Ok(mut m) = self.0.lock() {
+            m.insert(key, data);
+        }
+    }
+}
+
 /// Decides every placed primitive's tangents with the policy (see [`UploadOptions`]),
 /// expands split vertices, computes the method difference and decodes the textures.
 ///
@@ -124,7 +154,19 @@ pub struct PreparedScene {
 /// A tangent method that fails, a material that names a missing image, or an image that
 /// cannot be decoded.
 pub fn prepare(scene: &Scene, options: &UploadOptions) -> Result<PreparedScene, RenderError> {
-    let mut textures_out: Vec<TextureData> = Vec::new();
+    prepare_cached(scene, options, &TextureCache::default())
+}
+
+/// [`prepare`], taking decoded textures from `cache` and adding the ones it decodes.
+///
+/// # Errors
+/// As [`prepare`].
+pub fn prepare_cached(
+    scene: &Scene,
+    options: &UploadOptions,
+    cache: &TextureCache,
+) -> Result<PreparedScene, RenderError> {
+    let mut textures_out: Vec<Arc<TextureData>> = Vec::new();
     // (image, as normal map) → position in `textures_out`: decoded once per image and use.
     let mut decoded: HashMap<(usize, bool), usize> = HashMap::new();
     let mut primitives = Vec::new();
@@ -238,16 +280,24 @@ pub fn prepare(scene: &Scene, options: &UploadOptions) -> Result<PreparedScene, 
                 if let Some(&k) = decoded.get(&(image, normal)) {
                     return Ok(k);
                 }
-                let img = scene
-                    .images
-                    .get(image)
-                    .ok_or(RenderError::MissingImage(image))?
-                    .decode()?;
-                textures_out.push(if normal {
-                    textures::normal_map(&img)
-                } else {
-                    textures::base_color(&img)
-                });
+                let data = match cache.get((image, normal)) {
+                    Some(data) => data,
+                    None => {
+                        let img = scene
+                            .images
+                            .get(image)
+                            .ok_or(RenderError::MissingImage(image))?
+                            .decode()?;
+                        let data = Arc::new(if normal {
+                            textures::normal_map(&img)
+                        } else {
+                            textures::base_color(&img)
+                        });
+                        cache.insert((image, normal), data.clone());
+                        data
+                    }
+                };
+                textures_out.push(data);
                 decoded.insert((image, normal), textures_out.len() - 1);
                 Ok(textures_out.len() - 1)
             };
@@ -348,6 +398,24 @@ mod tests {
         // method's name alone, "lengyel", would have made both angle-weighted).
         let (other, _) = diffs(M::Lengyel(W::Uniform), M::Lengyel(W::Angle));
         assert!(other > 0.0, "{other}");
+    }
+
+    #[test]
+    fn a_texture_cache_serves_the_next_upload_of_the_scene() {
+        let scene = crate::default_scene();
+        let cache = TextureCache::default();
+        let first = prepare_cached(&scene, &UploadOptions::default(), &cache).expect("prepares");
+        assert_eq!(cache.len(), 2);
+        let lines = UploadOptions {
+            all_tangents: true,
+            ..Default::default()
+        };
+        let second = prepare_cached(&scene, &lines, &cache).expect("prepares");
+        assert_eq!(cache.len(), 2);
+        // The same decoded data, not a second decode.
+        for (a, b) in first.textures.iter().zip(&second.textures) {
+            assert!(Arc::ptr_eq(a, b));
+        }
     }
 
     #[test]

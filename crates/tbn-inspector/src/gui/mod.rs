@@ -147,6 +147,8 @@ pub struct Inspector {
     viewport: Option<Viewport>,
     error: Option<String>,
     failed_upload: Option<UploadKey>,
+    /// The renderer's decoded textures for `scene`, shared by its uploads.
+    texture_cache: Arc<tbn_render::TextureCache>,
     dragging_split: bool,
     pick: Option<Pick>,
     /// Triangles outlined in the 3D view (framed from the diagnostics).
@@ -193,6 +195,7 @@ impl Inspector {
             viewport: None,
             error: None,
             failed_upload: None,
+            texture_cache: Default::default(),
             dragging_split: false,
             pick: None,
             highlight: Vec::new(),
@@ -282,6 +285,8 @@ impl Inspector {
         self.texture_primitive = 0;
         self.texture_pan = egui::Vec2::ZERO;
         self.failed_upload = None;
+        // Image indices belong to the scene: a new scene starts a new cache.
+        self.texture_cache = Default::default();
         if let Some(p) = &self.path {
             let p = p.clone();
             self.settings.remember(&p);

@@ -191,8 +191,10 @@ impl Inspector {
             } else {
                 "preparing tangents and textures"
             };
+            // Decoded textures are kept for the scene: other views reuse them.
+            let cache = self.texture_cache.clone();
             let job = Job::spawn(what, ctx, move || {
-                tbn_render::prepare(&scene, &options).map_err(|e| e.to_string())
+                tbn_render::prepare_cached(&scene, &options, &cache).map_err(|e| e.to_string())
             });
             vp.job = Some((key, job));
         }
