@@ -3,6 +3,7 @@
 //! Exit codes: 0 clean, 1 findings, 2 error.
 
 mod check;
+mod method_arg;
 
 mod render;
 mod tangents;
@@ -10,7 +11,9 @@ mod tangents;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand, ValueEnum};
+use clap::{Parser, Subcommand};
+
+use method_arg::MethodArg;
 
 #[derive(Parser)]
 #[command(
@@ -87,77 +90,7 @@ enum Command {
     /// `--view compare` writes the assignment's Figure 2: left without, right with normal
     /// mapping, same camera. Uses the first GPU adapter; on a machine without a GPU install
     /// Mesa's lavapipe (apt-get install mesa-vulkan-drivers libvulkan1).
-    Render {
-        /// A glTF (.gltf, .glb) or OBJ file; the built-in scene when absent.
-        file: Option<PathBuf>,
-        /// The PNG to write (never overwritten unless --force).
-        #[arg(long)]
-        out: PathBuf,
-        /// Image size, WIDTHxHEIGHT.
-        #[arg(long, default_value = "512x512")]
-        size: String,
-        /// What to draw: lit, lit-flat, compare, tangent, bitangent, normal, handedness, uv,
-        /// texel-normal, shading-normal, method-diff.
-        #[arg(long, default_value = "lit")]
-        view: String,
-        /// Tangent method for primitives that need tangents (default: stored if valid, else
-        /// mikktspace); for method-diff, the method compared with mikktspace.
-        #[arg(long, value_enum)]
-        method: Option<MethodArg>,
-        /// Camera: orbit:YAW,PITCH,DIST (degrees, degrees, bounding radii) or front-ortho.
-        #[arg(long, default_value = "orbit:30,20,2.8")]
-        camera: String,
-        /// Read normal maps as DirectX (green down).
-        #[arg(long)]
-        flip_green: bool,
-        /// Rebuild z from x and y (two-channel normal maps).
-        #[arg(long)]
-        two_channel: bool,
-        /// Light per fragment in view space instead of the assignment's tangent space.
-        #[arg(long)]
-        world_space: bool,
-        /// Draw T/B/N lines (tangent red, bitangent green, normal blue; yellow/magenta where
-        /// w = -1) for every N-th vertex.
-        #[arg(long, value_name = "N")]
-        lines: Option<usize>,
-        /// Draw the back faces of single-sided glTF materials too.
-        #[arg(long)]
-        both_sides: bool,
-        /// Multiply every material's normal scale (0 to 16).
-        #[arg(long, default_value_t = 1.0)]
-        normal_scale: f32,
-        /// Overwrite --out if it exists.
-        #[arg(long)]
-        force: bool,
-    },
-}
-
-/// The tangent methods, by their CLI names.
-#[derive(Clone, Copy, ValueEnum)]
-enum MethodArg {
-    /// The assignment's method (B' = T' x N: w = -1 everywhere, no handedness).
-    Seed,
-    /// Lengyel's accumulation with handedness, angle-weighted.
-    Lengyel,
-    /// Our MikkTSpace implementation.
-    Mikktspace,
-    /// bevy_mikktspace, byte-exact with the C reference.
-    MikktspaceReference,
-    /// A frame from the normal alone (Duff et al. 2017).
-    Basis,
-}
-
-impl MethodArg {
-    fn method(self) -> tbn_core::TangentMethod {
-        use tbn_core::TangentMethod as M;
-        match self {
-            MethodArg::Seed => M::Seed,
-            MethodArg::Lengyel => M::Lengyel(tbn_core::FaceWeighting::Angle),
-            MethodArg::Mikktspace => M::MikkTSpace,
-            MethodArg::MikktspaceReference => M::MikkTSpaceReference,
-            MethodArg::Basis => M::Basis,
-        }
-    }
+    Render(render::Args),
 }
 
 fn main() -> ExitCode {
@@ -201,38 +134,7 @@ fn main() -> ExitCode {
             f64,
             json,
         } => tangents::run(&file, method.method(), uv_set, f64, json, &mut out),
-        Command::Render {
-            file,
-            out: png,
-            size,
-            view,
-            method,
-            camera,
-            flip_green,
-            two_channel,
-            world_space,
-            lines,
-            both_sides,
-            normal_scale,
-            force,
-        } => render::run(
-            &render::Args {
-                file,
-                out: png,
-                size,
-                view,
-                method: method.map(MethodArg::method),
-                camera,
-                flip_green,
-                two_channel,
-                world_space,
-                lines,
-                both_sides,
-                normal_scale,
-                force,
-            },
-            &mut out,
-        ),
+        Command::Render(args) => render::run(&args, &mut out),
     };
     match result {
         Ok(code) => ExitCode::from(code),

@@ -5,22 +5,54 @@ use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 use tbn_core::TangentMethod;
+
+use crate::method_arg::MethodArg;
 use tbn_render::{Camera, RenderOptions, Renderer, ShadingSpace, UploadOptions, View};
 
 /// The subcommand's arguments.
+#[derive(clap::Args)]
 pub struct Args {
+    /// A glTF (.gltf, .glb) or OBJ file; the built-in scene when absent.
     pub file: Option<PathBuf>,
+    /// The PNG to write (never overwritten unless --force).
+    #[arg(long)]
     pub out: PathBuf,
+    /// Image size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "512x512")]
     pub size: String,
+    /// What to draw: lit, lit-flat, compare, tangent, bitangent, normal, handedness, uv,
+    /// texel-normal, shading-normal, method-diff.
+    #[arg(long, default_value = "lit")]
     pub view: String,
-    pub method: Option<TangentMethod>,
+    /// Tangent method for primitives that need tangents (default: stored if valid, else
+    /// mikktspace); for method-diff, the method compared with the tangents in use (default:
+    /// seed).
+    #[arg(long, value_enum)]
+    pub method: Option<MethodArg>,
+    /// Camera: orbit:YAW,PITCH,DIST (degrees, degrees, bounding radii) or front-ortho.
+    #[arg(long, default_value = "orbit:30,20,2.8")]
     pub camera: String,
+    /// Read normal maps as DirectX (green down).
+    #[arg(long)]
     pub flip_green: bool,
+    /// Rebuild z from x and y (two-channel normal maps).
+    #[arg(long)]
     pub two_channel: bool,
+    /// Light per fragment in view space instead of the assignment's tangent space.
+    #[arg(long)]
     pub world_space: bool,
+    /// Draw T/B/N lines (tangent red, bitangent green, normal blue; yellow/magenta where
+    /// w = -1) for every N-th vertex.
+    #[arg(long, value_name = "N")]
     pub lines: Option<usize>,
+    /// Draw the back faces of single-sided glTF materials too.
+    #[arg(long)]
     pub both_sides: bool,
+    /// Multiply every material's normal scale (0 to 16).
+    #[arg(long, default_value_t = 1.0)]
     pub normal_scale: f32,
+    /// Overwrite --out if it exists.
+    #[arg(long)]
     pub force: bool,
 }
 
@@ -96,11 +128,11 @@ pub fn run(args: &Args, out: &mut impl Write) -> anyhow::Result<u8> {
         method: if view == View::MethodDiff {
             None
         } else {
-            args.method
+            args.method.map(MethodArg::method)
         },
         all_tangents: view.needs_tangents(),
         diff_against: if view == View::MethodDiff {
-            Some(args.method.unwrap_or(TangentMethod::Seed))
+            Some(args.method.map_or(TangentMethod::Seed, MethodArg::method))
         } else {
             None
         },
