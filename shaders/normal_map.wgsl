@@ -7,7 +7,15 @@
 // - tangent.w is glTF's sign: bitangent = cross(N, T) * w (rebuilt here, never stored);
 // - the normal texture is linear data, decoded from [0, 1] to [-1, 1]; it is "green up"
 //   (OpenGL, glTF); a DirectX map is read with FLAG_FLIP_GREEN;
-// - normalTexture.scale multiplies the decoded x and y before normalising (glTF 2.0).
+// - normalTexture.scale multiplies the decoded x and y before normalising (glTF 2.0);
+// - UVs arrive with the GPU's top-left origin (tbn-render's prepare converts OBJ's);
+// - back faces of double-sided materials are lit with the reversed N, T and B (glTF 2.0,
+//   "Double Sided"), as the Khronos sample renderer does;
+// - each texture samples its own UV set with its own sampler: the normal map the set the
+//   tangents come from (`uv`), the base colour `uv_base`.
+//
+// The FLAG_ and VIEW_ constants have twins in crates/tbn-render/src/uniforms.rs, checked
+// by crates/tbn-render/tests/shaders.rs.
 
 struct Camera {
     view: mat4x4<f32>,
@@ -26,6 +34,7 @@ struct Object {
 const FLAG_FLIP_GREEN: u32 = 1u;
 const FLAG_TWO_CHANNEL: u32 = 2u;
 const FLAG_BASE_TEXTURE: u32 = 4u;
+const FLAG_DOUBLE_SIDED: u32 = 8u;
 
 const VIEW_TANGENT: u32 = 0u;
 const VIEW_BITANGENT: u32 = 1u;
@@ -57,12 +66,14 @@ struct Material {
 @group(0) @binding(2) var<uniform> material: Material;
 @group(0) @binding(3) var base_texture: texture_2d<f32>;
 @group(0) @binding(4) var normal_texture: texture_2d<f32>;
-@group(0) @binding(5) var texture_sampler: sampler;
+@group(0) @binding(5) var base_sampler: sampler;
+@group(0) @binding(6) var normal_sampler: sampler;
 
 struct PlainIn {
     @location(0) position: vec3<f32>,
     @location(1) normal: vec3<f32>,
     @location(2) uv: vec2<f32>,
+    @location(6) uv_base: vec2<f32>,
 };
 
 struct TangentIn {
@@ -70,6 +81,7 @@ struct TangentIn {
     @location(1) normal: vec3<f32>,
     @location(2) uv: vec2<f32>,
     @location(3) tangent: vec4<f32>,
+    @location(6) uv_base: vec2<f32>,
 };
 
 struct ExplicitIn {
@@ -78,6 +90,7 @@ struct ExplicitIn {
     @location(2) uv: vec2<f32>,
     @location(3) tangent: vec4<f32>,
     @location(4) bitangent: vec3<f32>,
+    @location(6) uv_base: vec2<f32>,
 };
 
 struct DiffIn {
@@ -85,6 +98,7 @@ struct DiffIn {
     @location(1) normal: vec3<f32>,
     @location(2) uv: vec2<f32>,
     @location(5) diff_deg: f32,
+    @location(6) uv_base: vec2<f32>,
 };
 
 struct VsOut {
@@ -102,6 +116,10 @@ struct VsOut {
     @location(6) tangent_world: vec4<f32>,
     @location(7) normal_world: vec3<f32>,
     @location(8) diff_deg: f32,
+    @location(9) uv_base: vec2<f32>,
+    // World-space bitangent: the object-space one moved by the model matrix, which keeps
+    // its sign under a mirroring transform (cross(N, T) of the moved vectors would not).
+    @location(10) bitangent_world: vec3<f32>,
 };
 
 fn transform_uv(uv: vec2<f32>, c0: vec4<f32>, c1: vec4<f32>, c2: vec4<f32>) -> vec2<f32> {
@@ -109,11 +127,12 @@ fn transform_uv(uv: vec2<f32>, c0: vec4<f32>, c1: vec4<f32>, c2: vec4<f32>) -> v
     return (m * vec3<f32>(uv, 1.0)).xy;
 }
 
-fn common_out(position: vec3<f32>, normal: vec3<f32>, uv: vec2<f32>) -> VsOut {
+fn common_out(position: vec3<f32>, normal: vec3<f32>, uv: vec2<f32>, uv_base: vec2<f32>) -> VsOut {
     var out: VsOut;
     let p_view = object.model_view * vec4<f32>(position, 1.0);
     out.clip = camera.proj * p_view;
     out.uv = uv;
+    out.uv_base = uv_base;
     out.normal_view = normalize((object.normal_matrix * vec4<f32>(normal, 0.0)).xyz);
     out.eye_view = -p_view.xyz;
     out.normal_world = normalize((object.model_normal * vec4<f32>(normal, 0.0)).xyz);
@@ -121,6 +140,7 @@ fn common_out(position: vec3<f32>, normal: vec3<f32>, uv: vec2<f32>) -> VsOut {
     out.tangent_view = vec3<f32>(1.0, 0.0, 0.0);
     out.bitangent_view = vec3<f32>(0.0, 1.0, 0.0);
     out.tangent_world = vec4<f32>(1.0, 0.0, 0.0, 1.0);
+    out.bitangent_world = vec3<f32>(0.0, 1.0, 0.0);
     out.diff_deg = 0.0;
     return out;
 }
@@ -131,10 +151,13 @@ fn common_out(position: vec3<f32>, normal: vec3<f32>, uv: vec2<f32>) -> VsOut {
 fn with_frame(out_in: VsOut, tangent: vec3<f32>, bitangent: vec3<f32>, w: f32) -> VsOut {
     var out = out_in;
     let n = out.normal_view;
-    // Gram-Schmidt in view space keeps the frame orthonormal under non-uniform scale.
+    // Gram-Schmidt in view space keeps the frame orthonormal under non-uniform scale, so
+    // that transpose(TBN) below is its inverse: T against N, then B against N and T (B
+    // keeps the side it had, which a mirroring transform flips along with the surface).
     let t_raw = (object.model_view * vec4<f32>(tangent, 0.0)).xyz;
     let t = normalize(t_raw - n * dot(n, t_raw));
-    let b = normalize((object.model_view * vec4<f32>(bitangent, 0.0)).xyz);
+    let b_raw = (object.model_view * vec4<f32>(bitangent, 0.0)).xyz;
+    let b = normalize(b_raw - n * dot(n, b_raw) - t * dot(t, b_raw));
     // WGSL matrices are column-major: the rows of M' are T, B and N.
     let m_inv = transpose(mat3x3<f32>(t, b, n));
     out.eye_tangent = m_inv * out.eye_view;
@@ -142,17 +165,18 @@ fn with_frame(out_in: VsOut, tangent: vec3<f32>, bitangent: vec3<f32>, w: f32) -
     out.bitangent_view = b;
     let t_world = normalize((object.model * vec4<f32>(tangent, 0.0)).xyz);
     out.tangent_world = vec4<f32>(t_world, w);
+    out.bitangent_world = normalize((object.model * vec4<f32>(bitangent, 0.0)).xyz);
     return out;
 }
 
 @vertex
 fn vs_plain(v: PlainIn) -> VsOut {
-    return common_out(v.position, v.normal, v.uv);
+    return common_out(v.position, v.normal, v.uv, v.uv_base);
 }
 
 @vertex
 fn vs_tangent(v: TangentIn) -> VsOut {
-    let out = common_out(v.position, v.normal, v.uv);
+    let out = common_out(v.position, v.normal, v.uv, v.uv_base);
     // glTF: bitangent = cross(N, T.xyz) * w, in object space.
     let b = cross(v.normal, v.tangent.xyz) * v.tangent.w;
     return with_frame(out, v.tangent.xyz, b, v.tangent.w);
@@ -162,14 +186,14 @@ fn vs_tangent(v: TangentIn) -> VsOut {
 // vs_tangent wherever B = cross(N, T) * w.
 @vertex
 fn vs_explicit(v: ExplicitIn) -> VsOut {
-    let out = common_out(v.position, v.normal, v.uv);
+    let out = common_out(v.position, v.normal, v.uv, v.uv_base);
     let w = select(-1.0, 1.0, dot(cross(v.normal, v.tangent.xyz), v.bitangent) >= 0.0);
     return with_frame(out, v.tangent.xyz, v.bitangent, w);
 }
 
 @vertex
 fn vs_diff(v: DiffIn) -> VsOut {
-    var out = common_out(v.position, v.normal, v.uv);
+    var out = common_out(v.position, v.normal, v.uv, v.uv_base);
     out.diff_deg = v.diff_deg;
     return out;
 }
@@ -177,7 +201,7 @@ fn vs_diff(v: DiffIn) -> VsOut {
 // The texel decoded from [0, 1] to [-1, 1], with the map's conventions applied.
 fn decode_normal(uv: vec2<f32>) -> vec3<f32> {
     let muv = transform_uv(uv, material.normal_uv_0, material.normal_uv_1, material.normal_uv_2);
-    let texel = textureSample(normal_texture, texture_sampler, muv).xyz;
+    let texel = textureSample(normal_texture, normal_sampler, muv).xyz;
     var n = texel * 2.0 - 1.0;
     if (material.flags & FLAG_FLIP_GREEN) != 0u {
         // DirectX maps store "green down".
@@ -194,56 +218,70 @@ fn base_color(uv: vec2<f32>) -> vec4<f32> {
     var c = material.base_color;
     if (material.flags & FLAG_BASE_TEXTURE) != 0u {
         let buv = transform_uv(uv, material.base_uv_0, material.base_uv_1, material.base_uv_2);
-        c = c * textureSample(base_texture, texture_sampler, buv);
+        c = c * textureSample(base_texture, base_sampler, buv);
     }
     return c;
 }
 
-fn lambert(n: vec3<f32>, e: vec3<f32>, uv: vec2<f32>) -> vec4<f32> {
-    let c = base_color(uv);
+fn lambert(n: vec3<f32>, e: vec3<f32>, uv_base: vec2<f32>) -> vec4<f32> {
+    let c = base_color(uv_base);
     return vec4<f32>(c.rgb * max(dot(n, normalize(e)), 0.0), 1.0);
 }
 
-// The assignment: lighting in tangent space with the decoded texel.
+// -1 on the back faces of a double-sided material, where glTF lights the reversed normal
+// (with T and B reversed as well, so the tangent frame stays the surface's); 1 elsewhere.
+fn facing(front: bool) -> f32 {
+    if !front && (material.flags & FLAG_DOUBLE_SIDED) != 0u {
+        return -1.0;
+    }
+    return 1.0;
+}
+
+// The assignment: lighting in tangent space with the decoded texel. Reversing T, B and N
+// reverses the eye vector's tangent-space coordinates.
 @fragment
-fn fs_lit_tangent(in: VsOut) -> @location(0) vec4<f32> {
+fn fs_lit_tangent(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
     let n = decode_normal(in.uv);
-    return lambert(n, in.eye_tangent, in.uv);
+    return lambert(n, in.eye_tangent * facing(front), in.uv_base);
 }
 
 // The same shading with the texel moved to view space per fragment (TBN · n).
 @fragment
-fn fs_lit_world(in: VsOut) -> @location(0) vec4<f32> {
+fn fs_lit_world(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
     let n_ts = decode_normal(in.uv);
-    let t = normalize(in.tangent_view);
-    let b = normalize(in.bitangent_view);
-    let nv = normalize(in.normal_view);
+    let s = facing(front);
+    let t = normalize(in.tangent_view) * s;
+    let b = normalize(in.bitangent_view) * s;
+    let nv = normalize(in.normal_view) * s;
     let n = normalize(mat3x3<f32>(t, b, nv) * n_ts);
-    return lambert(n, in.eye_view, in.uv);
+    return lambert(n, in.eye_view, in.uv_base);
 }
 
 // Without normal mapping: the interpolated vertex normal.
 @fragment
-fn fs_plain(in: VsOut) -> @location(0) vec4<f32> {
-    return lambert(normalize(in.normal_view), in.eye_view, in.uv);
+fn fs_plain(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
+    return lambert(normalize(in.normal_view) * facing(front), in.eye_view, in.uv_base);
 }
 
 fn signed_color(v: vec3<f32>) -> vec4<f32> {
     return vec4<f32>(v * 0.5 + 0.5, 1.0);
 }
 
-// Debug views of the frame (world space), chosen by material.view.
+// Debug views of the frame (world space), chosen by material.view. The handedness view
+// shows w as stored, on either side.
 @fragment
-fn fs_debug(in: VsOut) -> @location(0) vec4<f32> {
-    let n = normalize(in.normal_world);
-    let t = normalize(in.tangent_world.xyz);
+fn fs_debug(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
+    let s = facing(front);
+    let n = normalize(in.normal_world) * s;
+    let t = normalize(in.tangent_world.xyz) * s;
+    let b = normalize(in.bitangent_world) * s;
     let w = in.tangent_world.w;
     switch material.view {
         case VIEW_TANGENT: {
             return signed_color(t);
         }
         case VIEW_BITANGENT: {
-            return signed_color(normalize(cross(n, t) * w));
+            return signed_color(b);
         }
         case VIEW_NORMAL: {
             return signed_color(n);
@@ -263,7 +301,6 @@ fn fs_debug(in: VsOut) -> @location(0) vec4<f32> {
         }
         case VIEW_SHADING_NORMAL, default: {
             let n_ts = decode_normal(in.uv);
-            let b = cross(n, t) * w;
             return signed_color(normalize(mat3x3<f32>(t, b, n) * n_ts));
         }
     }
@@ -272,11 +309,12 @@ fn fs_debug(in: VsOut) -> @location(0) vec4<f32> {
 // Difference between two tangent methods, degrees per vertex, as a heat map:
 // black (0°) → red → yellow → white (diff_max_deg and above).
 @fragment
-fn fs_diff(in: VsOut) -> @location(0) vec4<f32> {
+fn fs_diff(in: VsOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
     let x = clamp(in.diff_deg / max(material.diff_max_deg, 1e-6), 0.0, 1.0);
     let r = clamp(3.0 * x, 0.0, 1.0);
     let g = clamp(3.0 * x - 1.0, 0.0, 1.0);
     let b = clamp(3.0 * x - 2.0, 0.0, 1.0);
-    let shade = 0.35 + 0.65 * max(dot(normalize(in.normal_view), normalize(in.eye_view)), 0.0);
+    let n = normalize(in.normal_view) * facing(front);
+    let shade = 0.35 + 0.65 * max(dot(n, normalize(in.eye_view)), 0.0);
     return vec4<f32>(vec3<f32>(r, g, b) * shade + vec3<f32>(0.04) * (1.0 - x), 1.0);
 }

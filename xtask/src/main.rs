@@ -17,6 +17,10 @@ fn main() -> Result<()> {
         Some("build") => cargo(&root, &["build", "--workspace", "--release"]),
         Some("assets") => generated_assets(&root, args.iter().any(|a| a == "--check")),
         Some("snapshots") => snapshots(&root, args.iter().any(|a| a == "--accept")),
+        Some("conformance") => {
+            prepare_gpu()?;
+            conformance(&root)
+        }
         Some("bench") => {
             prepare_gpu()?;
             // The inspector rows time the release `tbn` binary under Xvfb.
@@ -45,6 +49,7 @@ fn main() -> Result<()> {
                  build         release build of the workspace\n  \
                  assets [--check]  write (or verify) the built-in scene's textures in assets/\n  \
                  snapshots [--accept]  list changed image and insta snapshots; accept them\n  \
+                 conformance   render the Khronos conformance models into docs/conformance/\n  \
                  bench [--quick] [--json PATH] [--readme]\n                \
                  speed and accuracy of every tangent method, the renderer's and the\n                \
                  inspector's frame time (release build);\n                \
@@ -146,6 +151,53 @@ fn generated_assets(root: &Path, check: bool) -> Result<()> {
     }
     a.push(&dir);
     cargo(root, &a)
+}
+
+/// The Khronos conformance models `tests/conformance.rs` judges, rendered by `tbn render`
+/// head-on into `docs/conformance/` (next to each model's own screenshot in the shared
+/// assets, for the README).
+const CONFORMANCE: [&str; 4] = [
+    "TextureTransformTest",
+    "TextureSettingsTest",
+    "TextureCoordinateTest",
+    "NegativeScaleTest",
+];
+
+fn conformance(root: &Path) -> Result<()> {
+    let assets = std::env::var_os("TBN_ASSETS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root.join("../shared/assets"));
+    let out = root.join("docs/conformance");
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    for model in CONFORMANCE {
+        let file = assets
+            .join(model)
+            .join("glTF")
+            .join(format!("{model}.gltf"));
+        let png = out.join(format!("{model}.png"));
+        let (file, png) = (file.to_string_lossy(), png.to_string_lossy());
+        cargo(
+            root,
+            &[
+                "run",
+                "--locked",
+                "-q",
+                "-p",
+                "tbn-inspector",
+                "--",
+                "render",
+                &file,
+                "--out",
+                &png,
+                "--camera",
+                "front-ortho",
+                "--size",
+                "480x480",
+                "--force",
+            ],
+        )?;
+    }
+    Ok(())
 }
 
 /// Pending snapshots: image goldens that a test rewrote as `NAME.new.png` (with

@@ -31,8 +31,9 @@ pub mod tangents;
 
 pub use error::{LoadError, MeshError, TangentError, TextureError};
 pub use mesh::{
-    Image, ImageSource, Instance, Material, Mesh, MeshPrimitive, NormalTexture, Primitive, Scene,
-    Skipped, SourceFormat, TextureRef, TextureTransform, UvConvention,
+    Filter, Image, ImageSource, Instance, Material, Mesh, MeshPrimitive, MinFilter, NormalTexture,
+    Primitive, Sampler, Scene, Skipped, SourceFormat, TextureRef, TextureTransform, UvConvention,
+    WrapMode,
 };
 pub use tangents::{
     FaceWeighting, Precision, TangentFrames, TangentMethod, TangentOptions, TangentReport, generate,

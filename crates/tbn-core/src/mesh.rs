@@ -38,6 +38,18 @@ impl UvConvention {
             UvConvention::BottomLeft => uv,
         }
     }
+
+    /// Maps a UV of this convention to the top-left ("v down") convention of glTF and of
+    /// GPU texture sampling (wgpu, Vulkan, Direct3D and Metal all put v = 0 at the
+    /// image's first row).
+    #[inline]
+    pub fn to_v_down(self, uv: Vec2) -> Vec2 {
+        match self {
+            UvConvention::TopLeft => uv,
+            // OBJ: v = 0 is the image's bottom row.
+            UvConvention::BottomLeft => Vec2::new(uv.x, 1.0 - uv.y),
+        }
+    }
 }
 
 /// An indexed triangle list with per-vertex attributes.
@@ -49,7 +61,9 @@ impl UvConvention {
 pub struct Primitive {
     /// Object-space positions.
     pub positions: Vec<Vec3>,
-    /// Unit object-space normals, one per position (reconstructed when the file has none).
+    /// Unit object-space normals, one per position. Reconstructed when the file has none:
+    /// flat for glTF, which requires it (the corners are split and stored tangents
+    /// dropped), angle-weighted smooth for OBJ.
     pub normals: Vec<Vec3>,
     /// True when [`Primitive::normals`] were reconstructed rather than read from the file.
     pub normals_reconstructed: bool,
@@ -233,6 +247,115 @@ pub struct TextureTransform {
     pub tex_coord: Option<u32>,
 }
 
+/// How a sampler treats texture coordinates outside [0, 1] (glTF `wrapS` / `wrapT`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum WrapMode {
+    /// `REPEAT` (10497), glTF's default.
+    #[default]
+    Repeat,
+    /// `CLAMP_TO_EDGE` (33071).
+    ClampToEdge,
+    /// `MIRRORED_REPEAT` (33648).
+    MirroredRepeat,
+}
+
+/// Filtering within one mip level.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum Filter {
+    /// `NEAREST`: the closest texel.
+    Nearest,
+    /// `LINEAR`: bilinear.
+    Linear,
+}
+
+/// glTF `minFilter`: filtering within a level, and whether and how mip levels are used.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum MinFilter {
+    /// `NEAREST` (9728): level 0 only.
+    Nearest,
+    /// `LINEAR` (9729): level 0 only.
+    Linear,
+    /// `NEAREST_MIPMAP_NEAREST` (9984).
+    NearestMipmapNearest,
+    /// `LINEAR_MIPMAP_NEAREST` (9985).
+    LinearMipmapNearest,
+    /// `NEAREST_MIPMAP_LINEAR` (9986).
+    NearestMipmapLinear,
+    /// `LINEAR_MIPMAP_LINEAR` (9987).
+    LinearMipmapLinear,
+}
+
+impl MinFilter {
+    /// The filter within a level.
+    pub fn within_level(self) -> Filter {
+        match self {
+            MinFilter::Nearest
+            | MinFilter::NearestMipmapNearest
+            | MinFilter::NearestMipmapLinear => Filter::Nearest,
+            MinFilter::Linear | MinFilter::LinearMipmapNearest | MinFilter::LinearMipmapLinear => {
+                Filter::Linear
+            }
+        }
+    }
+
+    /// The filter between mip levels, or `None` when only level 0 is sampled.
+    pub fn between_levels(self) -> Option<Filter> {
+        match self {
+            MinFilter::Nearest | MinFilter::Linear => None,
+            MinFilter::NearestMipmapNearest | MinFilter::LinearMipmapNearest => {
+                Some(Filter::Nearest)
+            }
+            MinFilter::NearestMipmapLinear | MinFilter::LinearMipmapLinear => Some(Filter::Linear),
+        }
+    }
+}
+
+/// A glTF sampler, as a value: textures that sample alike compare equal, so a renderer
+/// can make one GPU sampler per distinct value.
+///
+/// glTF leaves the filters to the implementation when a sampler omits them; tbn then
+/// uses trilinear filtering ([`Sampler::mag`], [`Sampler::min`]). A texture without a
+/// sampler samples as [`Sampler::default`]: repeat in both directions, filters unset
+/// (glTF 2.0, "Samplers").
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct Sampler {
+    /// `wrapS`: along u.
+    pub wrap_s: WrapMode,
+    /// `wrapT`: along v.
+    pub wrap_t: WrapMode,
+    /// `magFilter`, when the file gives one.
+    pub mag_filter: Option<Filter>,
+    /// `minFilter`, when the file gives one.
+    pub min_filter: Option<MinFilter>,
+}
+
+impl Sampler {
+    /// Clamp to edge in both directions (OBJ's `-clamp on`), filters unset.
+    pub const CLAMP: Sampler = Sampler {
+        wrap_s: WrapMode::ClampToEdge,
+        wrap_t: WrapMode::ClampToEdge,
+        mag_filter: None,
+        min_filter: None,
+    };
+
+    /// The magnification filter in effect: the file's, else bilinear.
+    pub fn mag(&self) -> Filter {
+        self.mag_filter.unwrap_or(Filter::Linear)
+    }
+
+    /// The minification filter in effect: the file's, else trilinear.
+    pub fn min(&self) -> MinFilter {
+        self.min_filter.unwrap_or(MinFilter::LinearMipmapLinear)
+    }
+}
+
 /// A material's use of an image.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
@@ -243,6 +366,8 @@ pub struct TextureRef {
     pub tex_coord: u32,
     /// `KHR_texture_transform`, if given.
     pub transform: Option<TextureTransform>,
+    /// How it is sampled (the texture's glTF sampler).
+    pub sampler: Sampler,
 }
 
 impl TextureRef {
@@ -288,7 +413,8 @@ pub struct Instance {
     pub transform: Mat4,
 }
 
-/// What a loader passed over, with the reason.
+/// What a loader passed over (a primitive, or a part of one such as its stored tangents),
+/// with the reason.
 #[derive(Clone, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Skipped {

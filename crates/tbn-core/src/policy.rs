@@ -225,6 +225,7 @@ mod tests {
                     image: 0,
                     tex_coord: 0,
                     transform: None,
+                    sampler: Default::default(),
                 },
                 scale: 1.0,
             }),

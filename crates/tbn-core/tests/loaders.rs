@@ -639,6 +639,60 @@ fn data_uri_buffer_loads() {
 }
 
 #[test]
+fn gltf_without_normals_is_flat_shaded_and_ignores_its_tangents() {
+    // glTF 2.0, "Meshes": without NORMAL, flat normals MUST be computed and TANGENT MUST
+    // be ignored. A square folded along its diagonal 0–3: one half in z = 0, the other
+    // lifted at vertex 2, so the shared vertices 0 and 3 get a normal from each face.
+    let mut b = Builder::default();
+    let position = b.vec3(&[
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 1.0],
+        [1.0, 1.0, 0.0],
+    ]);
+    let uv = b.vec2(&[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]]);
+    let tangent_bytes: Vec<u8> = [[1.0f32, 0.0, 0.0, 1.0]; 4]
+        .iter()
+        .flatten()
+        .flat_map(|v| v.to_le_bytes())
+        .collect();
+    let view = b.view(&tangent_bytes, None);
+    let tangent = b.accessor(format!(
+        r#"{{"bufferView":{view},"componentType":5126,"count":4,"type":"VEC4"}}"#
+    ));
+    let indices = b.indices(&[0, 1, 3, 0, 3, 2]);
+    let json = b.json(&format!(
+        r#"{{"attributes":{{"POSITION":{position},"TEXCOORD_0":{uv},"TANGENT":{tangent}}},"indices":{indices}}}"#
+    ));
+    let scene = load_json("flat_normals", &json).expect("loads");
+    let p = only_primitive(&scene);
+    // One vertex per corner, each copying its source's position and UV.
+    assert_eq!(p.vertex_count(), 6);
+    assert_eq!(p.indices, [0, 1, 2, 3, 4, 5]);
+    let source = [0usize, 1, 3, 0, 3, 2];
+    for (k, &v) in source.iter().enumerate() {
+        assert_eq!(p.positions[k], Vec3::from(QUAD_FOLDED[v]));
+        assert_eq!(p.uvs(0).expect("uv")[k], Vec2::from(UV_FOLDED[v]));
+    }
+    // Face 0 lies in z = 0 (normal +Z); face 1 (0, 3, 2) has normal (1, -1, 1)/√3.
+    assert_eq!(&p.normals[..3], &[Vec3::Z; 3]);
+    let lifted = Vec3::new(1.0, -1.0, 1.0).normalize();
+    assert!(p.normals[3..].iter().all(|n| (*n - lifted).length() < 1e-6));
+    assert!(p.normals_reconstructed);
+    assert_eq!(p.tangents, None);
+    assert_eq!(scene.skipped.len(), 1);
+    assert!(scene.skipped[0].reason.contains("TANGENT ignored"));
+}
+
+const QUAD_FOLDED: [[f32; 3]; 4] = [
+    [0.0, 0.0, 0.0],
+    [1.0, 0.0, 0.0],
+    [0.0, 1.0, 1.0],
+    [1.0, 1.0, 0.0],
+];
+const UV_FOLDED: [[f32; 2]; 4] = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]];
+
+#[test]
 fn load_slice_without_base_dir() {
     let (b, position) = triangle_builder();
     let json = b.json(&format!(r#"{{"attributes":{{"POSITION":{position}}}}}"#));
@@ -862,8 +916,10 @@ fn normal_count_differs_from_position_count() {
 fn triangle_strip_keeps_winding() {
     let mut b = Builder::default();
     let position = b.vec3(&QUAD);
+    // With NORMAL, so the index list is kept (without, the corners are split flat).
+    let normal = b.vec3(&[[0.0, 0.0, 1.0]; 4]);
     let json = b.json(&format!(
-        r#"{{"attributes":{{"POSITION":{position}}},"mode":5}}"#
+        r#"{{"attributes":{{"POSITION":{position},"NORMAL":{normal}}},"mode":5}}"#
     ));
     let scene = load_json("strip", &json).expect("loads");
     let p = only_primitive(&scene);
@@ -885,8 +941,9 @@ fn triangle_fan_becomes_a_list() {
         [1.0, 1.0, 0.0],
         [0.0, 1.0, 0.0],
     ]);
+    let normal = b.vec3(&[[0.0, 0.0, 1.0]; 4]);
     let json = b.json(&format!(
-        r#"{{"attributes":{{"POSITION":{position}}},"mode":6}}"#
+        r#"{{"attributes":{{"POSITION":{position},"NORMAL":{normal}}},"mode":6}}"#
     ));
     let scene = load_json("fan", &json).expect("loads");
     let p = only_primitive(&scene);

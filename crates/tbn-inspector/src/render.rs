@@ -136,6 +136,7 @@ pub fn run(args: &Args, out: &mut impl Write) -> anyhow::Result<u8> {
         } else {
             None
         },
+        two_channel: args.two_channel,
         ..Default::default()
     };
     let gpu = renderer.upload(&scene, &upload)?;
@@ -148,7 +149,6 @@ pub fn run(args: &Args, out: &mut impl Write) -> anyhow::Result<u8> {
             ShadingSpace::Tangent
         },
         flip_green: args.flip_green,
-        two_channel: args.two_channel,
         cull_back_faces: !args.both_sides,
         normal_scale: args.normal_scale,
         lines: args.lines.map(|every| tbn_render::LineOptions {

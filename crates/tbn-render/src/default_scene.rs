@@ -15,9 +15,10 @@ use tbn_core::{
     SourceFormat, TextureRef,
 };
 
-/// Brick height at texture coordinates (u, v) with v up: 1 on a brick, 0 in the mortar,
-/// with a linear bevel.
-fn brick_height(u: f32, v: f32) -> f32 {
+/// Brick height at texture coordinates (u, v) with v up (the built-in meshes' bottom-left
+/// origin): 1 on a brick, 0 in the mortar, with a linear bevel. 8 rows of 4 bricks, every
+/// other row shifted by half a brick.
+pub fn brick_height(u: f32, v: f32) -> f32 {
     let rows = 8.0;
     let cols = 4.0;
     let y = v * rows;
@@ -104,12 +105,14 @@ pub fn default_scene() -> Scene {
             image: 1,
             tex_coord: 0,
             transform: None,
+            sampler: Default::default(),
         }),
         normal_texture: Some(NormalTexture {
             texture: TextureRef {
                 image: 0,
                 tex_coord: 0,
                 transform: None,
+                sampler: Default::default(),
             },
             scale: 1.0,
         }),

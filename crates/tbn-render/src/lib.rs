@@ -16,19 +16,28 @@
 
 pub mod camera;
 pub mod default_scene;
+mod lines;
+mod options;
+mod pipelines;
 mod prepare;
 mod renderer;
+mod samplers;
+mod target;
+mod texture_transform;
 pub mod textures;
+mod uniforms;
+mod upload;
 
 pub use camera::{Bounds, Camera, Projection};
 pub use default_scene::default_scene;
+pub use lines::line_vertices;
+pub use options::{LineOptions, RenderOptions, ShadingSpace, UploadOptions, View};
 pub use prepare::{
     Placed, PreparedScene, TextureCache, placed_primitives, prepare, prepare_cached,
 };
-pub use renderer::{
-    GpuScene, LineOptions, RenderOptions, RenderTarget, Renderer, ShadingSpace, UploadOptions,
-    View, line_vertices,
-};
+pub use renderer::Renderer;
+pub use target::RenderTarget;
+pub use upload::GpuScene;
 
 /// Why rendering failed.
 #[derive(Debug, thiserror::Error)]

@@ -1,25 +1,40 @@
 //! The CPU half of an upload: tangents decided by the policy (or a method), vertices
-//! expanded where a method split them, method differences, and textures decoded with their
-//! mip chains. [`prepare`] touches no GPU, so it can run on any thread (the inspector runs
-//! it in the background); [`crate::Renderer::upload_prepared`] then only creates buffers.
+//! expanded where a method split them, UVs moved to the GPU's top-left origin, method
+//! differences, and textures decoded with their mip chains. [`prepare`] touches no GPU, so
+//! it can run on any thread (the inspector runs it in the background);
+//! [`crate::Renderer::upload_prepared`] then only creates buffers.
 
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
 use glam::{Mat4, Vec2, Vec3, Vec4};
 use tbn_core::policy::{self, Decision, Resolved, TangentPolicy};
-use tbn_core::{Scene, SourceFormat};
+use tbn_core::{Material, Primitive, Sampler, Scene, SourceFormat, TangentMethod, TextureRef};
 
 use crate::RenderError;
 use crate::camera::Bounds;
-use crate::renderer::{MaterialUniform, UploadOptions, uv_matrix};
+use crate::options::UploadOptions;
+use crate::texture_transform::uv_matrix;
 use crate::textures::{self, TextureData};
+use crate::uniforms::{FLAG_BASE_TEXTURE, FLAG_DOUBLE_SIDED, FLAG_TWO_CHANNEL, MaterialUniform};
+
+/// A texture as one primitive samples it: which decoded texture, with which sampler.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct TextureSlot {
+    /// Position in [`PreparedScene::textures`].
+    pub(crate) texture: usize,
+    pub(crate) sampler: Sampler,
+}
 
 /// One placed primitive, ready for buffers.
 pub(crate) struct PreparedPrimitive {
     pub(crate) positions: Vec<Vec3>,
     pub(crate) normals: Vec<Vec3>,
+    /// The UV set the normal texture samples and the tangents come from, with the GPU's
+    /// top-left origin.
     pub(crate) uvs: Vec<Vec2>,
+    /// The base colour texture's UV set, when it is another set than `uvs`.
+    pub(crate) base_uvs: Option<Vec<Vec2>>,
     pub(crate) tangents: Option<Vec<Vec4>>,
     pub(crate) bitangents: Option<Vec<Vec3>>,
     /// Per output vertex: the largest angle, over the corners that use it, to
@@ -27,13 +42,13 @@ pub(crate) struct PreparedPrimitive {
     pub(crate) diff: Option<Vec<f32>>,
     pub(crate) indices: Vec<u32>,
     pub(crate) transform: Mat4,
-    /// Positions in [`PreparedScene::textures`].
-    pub(crate) base_texture: Option<usize>,
-    pub(crate) normal_texture: Option<usize>,
+    pub(crate) base_texture: Option<TextureSlot>,
+    pub(crate) normal_texture: Option<TextureSlot>,
     pub(crate) material: MaterialUniform,
-    /// Which face to cull: glTF's single-sided materials cull back faces, and a placement
-    /// with a negative determinant flips which side is the back.
-    pub(crate) cull: Option<wgpu::Face>,
+    /// The winding of front faces (see [`Placed::front_face`]).
+    pub(crate) front_face: wgpu::FrontFace,
+    /// Back faces are culled when [`crate::RenderOptions::cull_back_faces`] is on.
+    pub(crate) single_sided: bool,
 }
 
 /// One placed primitive of a scene, in upload order (the order [`crate::LineOptions`]'s
@@ -54,24 +69,36 @@ impl Placed {
         scene.meshes.get(self.mesh)?.primitives.get(self.slot)
     }
 
-    /// The face the renderer culls for this placement (with front faces counter-clockwise
-    /// on screen), when [`crate::RenderOptions::cull_back_faces`] is on.
-    ///
-    /// glTF: `doubleSided` false, also on the default material, means back faces are not
-    /// drawn; a node transform with a negative determinant makes clockwise triangles the
-    /// front, so the counter-clockwise ones are culled. OBJ and generated scenes say
-    /// nothing of sidedness: every face of theirs is drawn.
-    pub fn cull_face(&self, scene: &Scene) -> Option<wgpu::Face> {
+    /// Whether both sides are drawn and lit. glTF: `doubleSided` (false on the default
+    /// material) says so; OBJ and generated scenes say nothing of sidedness, so every
+    /// face of theirs is drawn and lit from both sides.
+    pub fn double_sided(&self, scene: &Scene) -> bool {
         let gltf = matches!(scene.format, SourceFormat::Gltf | SourceFormat::Glb);
         let material = self
             .primitive(scene)
             .and_then(|p| scene.material_of(&p.primitive));
-        (gltf && !material.is_some_and(|m| m.double_sided)).then(|| {
-            if self.transform.determinant() < 0.0 {
-                wgpu::Face::Front
-            } else {
-                wgpu::Face::Back
-            }
+        !gltf || material.is_some_and(|m| m.double_sided)
+    }
+
+    /// The winding of front faces on screen. glTF 2.0, "Instantiation": "the determinant of
+    /// the node's global transform defines the winding order": counter-clockwise when it is
+    /// positive, clockwise when a mirroring transform makes it negative.
+    pub fn front_face(&self) -> wgpu::FrontFace {
+        if self.transform.determinant() < 0.0 {
+            wgpu::FrontFace::Cw
+        } else {
+            wgpu::FrontFace::Ccw
+        }
+    }
+
+    /// The face the renderer culls for this placement, as seen with counter-clockwise
+    /// triangles taken as front, when [`crate::RenderOptions::cull_back_faces`] is on: the
+    /// back faces of single-sided glTF materials ([`Placed::double_sided`]), which a
+    /// mirroring placement turns into the counter-clockwise ones ([`Placed::front_face`]).
+    pub fn cull_face(&self, scene: &Scene) -> Option<wgpu::Face> {
+        (!self.double_sided(scene)).then(|| match self.front_face() {
+            wgpu::FrontFace::Cw => wgpu::Face::Front,
+            wgpu::FrontFace::Ccw => wgpu::Face::Back,
         })
     }
 }
@@ -118,12 +145,21 @@ pub struct PreparedScene {
     pub max_diff_deg: f32,
 }
 
-/// Decoded textures with their mips, by (image index, as normal map), kept between the
-/// uploads of one scene: preparing it again for another view decodes nothing twice. The
-/// keys are image indices, so a cache belongs to one scene; start a new one when the
-/// scene's images change.
+/// How a texture is read, which decides how it is decoded and filtered into mips.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+enum TextureUse {
+    /// sRGB colour.
+    BaseColor,
+    /// Linear vectors, read with three channels or two.
+    Normal { two_channel: bool },
+}
+
+/// Decoded textures with their mips, by image index and use, kept between the uploads of
+/// one scene: preparing it again for another view decodes nothing twice. The keys are
+/// image indices, so a cache belongs to one scene; start a new one when the scene's images
+/// change.
 #[derive(Default)]
-pub struct TextureCache(Mutex<HashMap<(usize, bool), Arc<TextureData>>>);
+pub struct TextureCache(Mutex<HashMap<(usize, TextureUse), Arc<TextureData>>>);
 
 impl TextureCache {
     /// How many decoded textures it holds.
@@ -136,14 +172,209 @@ impl TextureCache {
         self.len() == 0
     }
 
-    fn get(&self, key: (usize, bool)) -> Option<Arc<TextureData>> {
+    fn get(&self, key: (usize, TextureUse)) -> Option<Arc<TextureData>> {
         self.0.lock().ok()?.get(&key).cloned()
     }
 
-    fn insert(&self, key: (usize, bool), data: Arc<TextureData>) {
+    fn insert(&self, key: (usize, TextureUse), data: Arc<TextureData>) {
         if let Ok(mut m) = self.0.lock() {
             m.insert(key, data);
         }
+    }
+}
+
+/// The textures of one upload: each (image, use) decoded once, from the cache when it
+/// has it.
+struct TextureTable<'a> {
+    scene: &'a Scene,
+    cache: &'a TextureCache,
+    textures: Vec<Arc<TextureData>>,
+    positions: HashMap<(usize, TextureUse), usize>,
+}
+
+impl TextureTable<'_> {
+    fn slot(
+        &mut self,
+        texture: &TextureRef,
+        usage: TextureUse,
+    ) -> Result<TextureSlot, RenderError> {
+        let key = (texture.image, usage);
+        let position = match self.positions.get(&key) {
+            Some(&k) => k,
+            None => {
+                let data = match self.cache.get(key) {
+                    Some(data) => data,
+                    None => {
+                        let img = self
+                            .scene
+                            .images
+                            .get(texture.image)
+                            .ok_or(RenderError::MissingImage(texture.image))?
+                            .decode()?;
+                        let data = Arc::new(match usage {
+                            TextureUse::BaseColor => textures::base_color(&img),
+                            TextureUse::Normal { two_channel } => {
+                                textures::normal_map(&img, two_channel)
+                            }
+                        });
+                        self.cache.insert(key, data.clone());
+                        data
+                    }
+                };
+                self.textures.push(data);
+                self.positions.insert(key, self.textures.len() - 1);
+                self.textures.len() - 1
+            }
+        };
+        Ok(TextureSlot {
+            texture: position,
+            sampler: texture.sampler,
+        })
+    }
+}
+
+/// The vertices a primitive is drawn with: which source vertex each copies (several where
+/// a tangent method split one), the index list over them, and their tangents.
+struct Expanded {
+    source: Vec<u32>,
+    indices: Vec<u32>,
+    tangents: Option<Vec<Vec4>>,
+}
+
+/// Decides (and makes) one primitive's tangents with the policy of `options`.
+fn tangents(
+    scene: &Scene,
+    prim: &Primitive,
+    options: &UploadOptions,
+) -> Result<(Decision, Expanded), RenderError> {
+    let policy = match options.method {
+        Some(m) if options.all_tangents => TangentPolicy::Always(m),
+        Some(m) => TangentPolicy::Regenerate(m),
+        // Stored tangents are what a frame view should show, when there are some.
+        None if options.all_tangents && prim.tangents.is_none() => {
+            TangentPolicy::Always(TangentMethod::MikkTSpace)
+        }
+        None => TangentPolicy::Auto,
+    };
+    let decision = policy::decide(scene, prim, policy);
+    let resolved = match (&decision, options.method) {
+        // The decision names the method by its CLI name, which does not carry
+        // Lengyel's weighting: generate with the method asked for.
+        (Decision::Generate { uv_set, .. }, Some(m)) => Resolved::Generated(tbn_core::generate(
+            prim,
+            &tbn_core::TangentOptions {
+                uv_set: *uv_set,
+                ..tbn_core::TangentOptions::new(m)
+            },
+        )?),
+        _ => policy::resolve(prim, &decision)?,
+    };
+    let identity = || (0..prim.vertex_count() as u32).collect();
+    let expanded = match resolved {
+        Resolved::Generated(f) => Expanded {
+            source: f.source_vertex,
+            indices: f.indices,
+            tangents: Some(f.tangents),
+        },
+        Resolved::Stored(t) => Expanded {
+            source: identity(),
+            indices: prim.indices.clone(),
+            tangents: Some(t),
+        },
+        Resolved::None => Expanded {
+            source: identity(),
+            indices: prim.indices.clone(),
+            tangents: None,
+        },
+    };
+    Ok((decision, expanded))
+}
+
+/// Per output vertex of `expanded`, the largest angle over the corners that use it between
+/// its tangent and `method`'s on the same corner, degrees (180 where the signs differ).
+/// Corner by corner, since `method` may split a vertex where the tangents in use do not.
+fn method_diff(
+    prim: &Primitive,
+    expanded: &Expanded,
+    uv_set: usize,
+    method: TangentMethod,
+) -> Result<Option<Vec<f32>>, RenderError> {
+    let Some(t) = &expanded.tangents else {
+        return Ok(None);
+    };
+    if prim.uvs(uv_set).is_none() && method.needs_uvs() {
+        return Ok(None);
+    }
+    let other = tbn_core::generate(
+        prim,
+        &tbn_core::TangentOptions {
+            uv_set,
+            ..tbn_core::TangentOptions::new(method)
+        },
+    )?;
+    let mut d = vec![0.0f32; t.len()];
+    for (c, &v) in expanded.indices.iter().enumerate() {
+        let (Some(a), Some(slot)) = (t.get(v as usize), d.get_mut(v as usize)) else {
+            continue;
+        };
+        let b = other.corner(c);
+        let angle = if a.w != b.w {
+            180.0
+        } else {
+            tbn_core::diagnostics::angle_deg(a.truncate(), b.truncate())
+        };
+        *slot = slot.max(angle);
+    }
+    Ok(Some(d))
+}
+
+/// The UV set `set` of `prim` for the vertices of `source`, moved to the GPU's origin.
+/// Zeros when the primitive lacks the set (nothing samples it then but the UV view).
+fn gpu_uvs(prim: &Primitive, set: usize, source: &[u32]) -> Vec<Vec2> {
+    match prim.uvs(set) {
+        // wgpu samples v = 0 at the image's top row: glTF UVs (top-left origin) go up as
+        // they are, OBJ and generated UVs (bottom-left, v up) as (u, 1 − v).
+        Some(uvs) => source
+            .iter()
+            .map(|&v| prim.uv_convention.to_v_down(uvs[v as usize]))
+            .collect(),
+        None => vec![Vec2::ZERO; source.len()],
+    }
+}
+
+/// The material uniform of a primitive (the view and the per-render flags are filled in
+/// when it is drawn).
+fn material_uniform(
+    material: Option<&Material>,
+    has_base_texture: bool,
+    double_sided: bool,
+    two_channel: bool,
+) -> MaterialUniform {
+    let normal = material.and_then(|m| m.normal_texture);
+    let mut flags = 0;
+    if has_base_texture {
+        flags |= FLAG_BASE_TEXTURE;
+    }
+    if double_sided {
+        flags |= FLAG_DOUBLE_SIDED;
+    }
+    if two_channel {
+        flags |= FLAG_TWO_CHANNEL;
+    }
+    MaterialUniform {
+        base_color: material
+            .map_or(Vec4::splat(0.8).with_w(1.0), |m| m.base_color_factor)
+            .to_array(),
+        normal_uv: uv_matrix(normal.and_then(|n| n.texture.transform)),
+        base_uv: uv_matrix(
+            material
+                .and_then(|m| m.base_color_texture)
+                .and_then(|t| t.transform),
+        ),
+        normal_scale: normal.map_or(1.0, |n| n.scale),
+        flags,
+        view: 0,
+        diff_max_deg: 5.0,
     }
 }
 
@@ -166,190 +397,116 @@ pub fn prepare_cached(
     options: &UploadOptions,
     cache: &TextureCache,
 ) -> Result<PreparedScene, RenderError> {
-    let mut textures_out: Vec<Arc<TextureData>> = Vec::new();
-    // (image, as normal map) → position in `textures_out`: decoded once per image and use.
-    let mut decoded: HashMap<(usize, bool), usize> = HashMap::new();
+    let mut table = TextureTable {
+        scene,
+        cache,
+        textures: Vec::new(),
+        positions: HashMap::new(),
+    };
     let mut primitives = Vec::new();
     let mut decisions = Vec::new();
     let mut points = Vec::new();
     let mut max_diff = 0.0f32;
     let placed = placed_primitives(scene);
     for place in &placed {
-        let transform = place.transform;
-        {
-            let Some(mp) = place.primitive(scene) else {
-                continue;
-            };
-            let prim = &mp.primitive;
-            let material = scene.material_of(prim);
-            let normal_texture = material.and_then(|m| m.normal_texture);
-            let pol = match options.method {
-                Some(m) if options.all_tangents => TangentPolicy::Always(m),
-                Some(m) => TangentPolicy::Regenerate(m),
-                // Stored tangents are what a frame view should show, when there are some.
-                None if options.all_tangents && prim.tangents.is_none() => {
-                    TangentPolicy::Always(tbn_core::TangentMethod::MikkTSpace)
-                }
-                None => TangentPolicy::Auto,
-            };
-            let decision = policy::decide(scene, prim, pol);
-            let resolved = match (&decision, options.method) {
-                // The decision names the method by its CLI name, which does not carry
-                // Lengyel's weighting: generate with the method asked for.
-                (Decision::Generate { uv_set, .. }, Some(m)) => {
-                    Resolved::Generated(tbn_core::generate(
-                        prim,
-                        &tbn_core::TangentOptions {
-                            uv_set: *uv_set,
-                            ..tbn_core::TangentOptions::new(m)
-                        },
-                    )?)
-                }
-                _ => policy::resolve(prim, &decision)?,
-            };
-            // Expand to the output vertices of the tangent method (splits included).
-            let (source, indices, tangents): (Vec<u32>, Vec<u32>, Option<Vec<Vec4>>) =
-                match resolved {
-                    Resolved::Generated(f) => (f.source_vertex, f.indices, Some(f.tangents)),
-                    Resolved::Stored(t) => (
-                        (0..prim.vertex_count() as u32).collect(),
-                        prim.indices.clone(),
-                        Some(t),
-                    ),
-                    Resolved::None => (
-                        (0..prim.vertex_count() as u32).collect(),
-                        prim.indices.clone(),
-                        None,
-                    ),
-                };
-            let uv_set = normal_texture.map_or(0, |n| n.texture.uv_set() as usize);
-            let uvs: Vec<Vec2> = match prim.uvs(uv_set) {
-                Some(set) => source.iter().map(|&v| set[v as usize]).collect(),
-                None => vec![Vec2::ZERO; source.len()],
-            };
-            let positions: Vec<Vec3> = source.iter().map(|&v| prim.positions[v as usize]).collect();
-            let normals: Vec<Vec3> = source.iter().map(|&v| prim.normals[v as usize]).collect();
-            points.extend(positions.iter().map(|&p| transform.transform_point3(p)));
-            let bitangents = match (&tangents, options.explicit_bitangents) {
-                (Some(t), true) => Some(
-                    t.iter()
-                        .zip(&normals)
-                        // glTF: bitangent = cross(N, T.xyz) * w.
-                        .map(|(t, n)| n.cross(t.truncate()) * t.w)
-                        .collect::<Vec<Vec3>>(),
-                ),
-                _ => None,
-            };
-            let diff = match (&tangents, options.diff_against) {
-                (Some(t), Some(method)) if prim.uvs(uv_set).is_some() || !method.needs_uvs() => {
-                    let other = tbn_core::generate(
-                        prim,
-                        &tbn_core::TangentOptions {
-                            uv_set,
-                            ..tbn_core::TangentOptions::new(method)
-                        },
-                    )?;
-                    // Corner by corner (B may split a vertex where A does not): each output
-                    // vertex of A gets the largest angle over the corners that use it.
-                    let mut d = vec![0.0f32; t.len()];
-                    for (c, &v) in indices.iter().enumerate() {
-                        let (Some(a), Some(slot)) = (t.get(v as usize), d.get_mut(v as usize))
-                        else {
-                            continue;
-                        };
-                        let b = other.corner(c);
-                        let ang = if a.w != b.w {
-                            180.0
-                        } else {
-                            tbn_core::diagnostics::angle_deg(a.truncate(), b.truncate())
-                        };
-                        *slot = slot.max(ang);
-                    }
-                    // Sign mismatches (180°) saturate the scale anyway: the top of the
-                    // scale is the largest angle where the signs agree.
-                    max_diff = d
-                        .iter()
-                        .copied()
-                        .filter(|&x| x < 180.0)
-                        .fold(max_diff, f32::max);
-                    Some(d)
-                }
-                _ => None,
-            };
-            let mut texture = |image: usize, normal: bool| -> Result<usize, RenderError> {
-                if let Some(&k) = decoded.get(&(image, normal)) {
-                    return Ok(k);
-                }
-                let data = match cache.get((image, normal)) {
-                    Some(data) => data,
-                    None => {
-                        let img = scene
-                            .images
-                            .get(image)
-                            .ok_or(RenderError::MissingImage(image))?
-                            .decode()?;
-                        let data = Arc::new(if normal {
-                            textures::normal_map(&img)
-                        } else {
-                            textures::base_color(&img)
-                        });
-                        cache.insert((image, normal), data.clone());
-                        data
-                    }
-                };
-                textures_out.push(data);
-                decoded.insert((image, normal), textures_out.len() - 1);
-                Ok(textures_out.len() - 1)
-            };
-            let base_texture = match material.and_then(|m| m.base_color_texture) {
-                Some(t) => Some(texture(t.image, false)?),
-                None => None,
-            };
-            let normal_tex = match normal_texture {
-                Some(n) => Some(texture(n.texture.image, true)?),
-                None => None,
-            };
-            let material_uniform = MaterialUniform {
-                base_color: material
-                    .map_or(Vec4::splat(0.8).with_w(1.0), |m| m.base_color_factor)
-                    .to_array(),
-                normal_uv: uv_matrix(normal_texture.and_then(|n| n.texture.transform)),
-                base_uv: uv_matrix(
-                    material
-                        .and_then(|m| m.base_color_texture)
-                        .and_then(|t| t.transform),
-                ),
-                normal_scale: normal_texture.map_or(1.0, |n| n.scale),
-                flags: if base_texture.is_some() { 4 } else { 0 },
-                view: 0,
-                diff_max_deg: 5.0,
-            };
-            let cull = place.cull_face(scene);
-            primitives.push(PreparedPrimitive {
-                cull,
-                positions,
-                normals,
-                uvs,
-                tangents,
-                bitangents,
-                diff,
-                indices,
-                transform,
-                base_texture,
-                normal_texture: normal_tex,
-                material: material_uniform,
-            });
-            decisions.push(decision);
+        let Some(mp) = place.primitive(scene) else {
+            continue;
+        };
+        let (decision, p) = prepare_primitive(scene, place, &mp.primitive, options, &mut table)?;
+        points.extend(
+            p.positions
+                .iter()
+                .map(|&q| place.transform.transform_point3(q)),
+        );
+        if let Some(d) = &p.diff {
+            // Sign mismatches (180°) saturate the scale anyway: the top of the scale is
+            // the largest angle where the signs agree.
+            max_diff = d
+                .iter()
+                .copied()
+                .filter(|&x| x < 180.0)
+                .fold(max_diff, f32::max);
         }
+        primitives.push(p);
+        decisions.push(decision);
     }
     Ok(PreparedScene {
         primitives,
-        textures: textures_out,
+        textures: table.textures,
         bounds: Bounds::of(points),
         decisions,
         placed,
         max_diff_deg: max_diff,
     })
+}
+
+/// One placed primitive: its tangents, its vertices on the GPU's terms, its textures.
+fn prepare_primitive(
+    scene: &Scene,
+    place: &Placed,
+    prim: &Primitive,
+    options: &UploadOptions,
+    table: &mut TextureTable<'_>,
+) -> Result<(Decision, PreparedPrimitive), RenderError> {
+    let material = scene.material_of(prim);
+    let normal_texture = material.and_then(|m| m.normal_texture);
+    let base_texture = material.and_then(|m| m.base_color_texture);
+    let (decision, expanded) = tangents(scene, prim, options)?;
+    // The tangent UV set follows the normal texture (the policy generates from it); a
+    // primitive without one shows its base colour set, or TEXCOORD_0, in the UV view.
+    let uv_set = normal_texture
+        .map(|n| n.texture.uv_set())
+        .or(base_texture.map(|t| t.uv_set()))
+        .unwrap_or(0) as usize;
+    let base_set = base_texture.map(|t| t.uv_set() as usize);
+    let source = &expanded.source;
+    let uvs = gpu_uvs(prim, uv_set, source);
+    let base_uvs = base_set
+        .filter(|&s| s != uv_set)
+        .map(|s| gpu_uvs(prim, s, source));
+    let positions: Vec<Vec3> = source.iter().map(|&v| prim.positions[v as usize]).collect();
+    let normals: Vec<Vec3> = source.iter().map(|&v| prim.normals[v as usize]).collect();
+    let bitangents = match (&expanded.tangents, options.explicit_bitangents) {
+        (Some(t), true) => Some(
+            t.iter()
+                .zip(&normals)
+                // glTF: bitangent = cross(N, T.xyz) * w.
+                .map(|(t, n)| n.cross(t.truncate()) * t.w)
+                .collect::<Vec<Vec3>>(),
+        ),
+        _ => None,
+    };
+    let diff = match options.diff_against {
+        Some(method) => method_diff(prim, &expanded, uv_set, method)?,
+        None => None,
+    };
+    let base = base_texture
+        .map(|t| table.slot(&t, TextureUse::BaseColor))
+        .transpose()?;
+    let normal = normal_texture
+        .map(|n| {
+            let two_channel = options.two_channel;
+            table.slot(&n.texture, TextureUse::Normal { two_channel })
+        })
+        .transpose()?;
+    let double_sided = place.double_sided(scene);
+    let prepared = PreparedPrimitive {
+        positions,
+        normals,
+        uvs,
+        base_uvs,
+        tangents: expanded.tangents,
+        bitangents,
+        diff,
+        indices: expanded.indices,
+        transform: place.transform,
+        base_texture: base,
+        normal_texture: normal,
+        material: material_uniform(material, base.is_some(), double_sided, options.two_channel),
+        front_face: place.front_face(),
+        single_sided: !double_sided,
+    };
+    Ok((decision, prepared))
 }
 
 #[cfg(test)]
@@ -362,12 +519,12 @@ mod tests {
         send::<PreparedScene>();
     }
 
-    fn diffs(a: tbn_core::TangentMethod, b: tbn_core::TangentMethod) -> (f32, Vec<f32>) {
+    fn diffs(a: TangentMethod, b: TangentMethod) -> (f32, Vec<f32>) {
         let options = UploadOptions {
             method: Some(a),
             all_tangents: true,
-            explicit_bitangents: false,
             diff_against: Some(b),
+            ..Default::default()
         };
         let p = prepare(&crate::default_scene(), &options).expect("prepares");
         let all = p
@@ -416,6 +573,13 @@ mod tests {
         for (a, b) in first.textures.iter().zip(&second.textures) {
             assert!(Arc::ptr_eq(a, b));
         }
+        // Reading the normal map as two-channel builds its mips anew.
+        let two = UploadOptions {
+            two_channel: true,
+            ..Default::default()
+        };
+        prepare_cached(&scene, &two, &cache).expect("prepares");
+        assert_eq!(cache.len(), 3);
     }
 
     #[test]
@@ -429,5 +593,24 @@ mod tests {
             p.primitives[0].normal_texture,
             p.primitives[1].normal_texture
         );
+    }
+
+    #[test]
+    fn uvs_reach_the_gpu_with_a_top_left_origin() {
+        // The built-in meshes are generated with OBJ's bottom-left origin: v → 1 − v.
+        let scene = crate::default_scene();
+        let p = prepare(&scene, &UploadOptions::default()).expect("prepares");
+        let prim = &scene.meshes[0].primitives[0].primitive;
+        assert_eq!(prim.uv_convention, tbn_core::UvConvention::BottomLeft);
+        let uvs = prim.uvs(0).expect("UVs");
+        let split = tbn_core::generate(prim, &tbn_core::TangentOptions::default())
+            .expect("tangents")
+            .source_vertex;
+        for (k, &v) in split.iter().enumerate() {
+            let uv = uvs[v as usize];
+            assert_eq!(p.primitives[0].uvs[k], Vec2::new(uv.x, 1.0 - uv.y));
+        }
+        // The base colour samples the same set: no second stream.
+        assert!(p.primitives[0].base_uvs.is_none());
     }
 }

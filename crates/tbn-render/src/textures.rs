@@ -3,7 +3,8 @@
 //!
 //! A normal map's mip levels cannot be averaged as colours: the average of unit vectors is
 //! shorter than unit, which darkens distant normal-mapped surfaces. Each level here averages
-//! the decoded vectors of 2×2 texels and renormalises before encoding again. 8-bit images
+//! the decoded vectors of 2×2 texels and renormalises before encoding again. A two-channel
+//! map's vectors are (x, y, √(1 − x² − y²)), whatever its blue channel holds. 8-bit images
 //! stay 8-bit (`Rgba8Unorm`); 16-bit images keep their precision in `Rgba16Float`.
 
 use glam::Vec3;
@@ -31,28 +32,6 @@ fn is_16_bit(img: &DynamicImage) -> bool {
             | DynamicImage::ImageRgb16(_)
             | DynamicImage::ImageRgba16(_)
     )
-}
-
-/// IEEE half from f32 (round to nearest even; inputs here are in [0, 1]).
-fn f16_bits(x: f32) -> u16 {
-    let bits = x.to_bits();
-    let sign = ((bits >> 16) & 0x8000) as u16;
-    let exp = ((bits >> 23) & 0xff) as i32 - 127 + 15;
-    let mant = bits & 0x7f_ffff;
-    if exp <= 0 {
-        if exp < -10 {
-            return sign;
-        }
-        let m = (mant | 0x80_0000) >> (1 - exp);
-        let round = (m >> 12) & 1;
-        return sign | ((m >> 13) + round) as u16;
-    }
-    if exp >= 31 {
-        return sign | 0x7c00;
-    }
-    let round = (mant >> 12) & 1;
-    let v = ((exp as u32) << 10) | (mant >> 13);
-    sign | (v + round) as u16
 }
 
 /// A base colour texture: sRGB 8-bit with box-filtered mips (filtered in the stored
@@ -91,17 +70,26 @@ pub fn base_color(img: &DynamicImage) -> TextureData {
     }
 }
 
-/// Decodes a texel's rgb from [0, 1] to a vector in [−1, 1]³.
-fn decode(rgb: [f32; 3]) -> Vec3 {
-    Vec3::new(rgb[0], rgb[1], rgb[2]) * 2.0 - Vec3::ONE
+/// Decodes a texel's rgb from [0, 1] to a vector in [−1, 1]³; a two-channel texel's z is
+/// rebuilt from x and y as the shader does.
+fn decode(rgb: [f32; 3], two_channel: bool) -> Vec3 {
+    let v = Vec3::new(rgb[0], rgb[1], rgb[2]) * 2.0 - Vec3::ONE;
+    if two_channel {
+        v.with_z((1.0 - v.x * v.x - v.y * v.y).max(0.0).sqrt())
+    } else {
+        v
+    }
 }
 
 /// A normal texture: linear, with renormalised vector mips. Alpha is kept as 1.
-pub fn normal_map(img: &DynamicImage) -> TextureData {
+///
+/// `two_channel`: the map stores x and y only (z is rebuilt), so the mips average
+/// (x, y, √(1 − x² − y²)) rather than whatever the blue channel holds.
+pub fn normal_map(img: &DynamicImage, two_channel: bool) -> TextureData {
     let (w, h) = img.dimensions();
     let wide = is_16_bit(img);
     let rgb = img.to_rgb32f();
-    let mut vectors: Vec<Vec3> = rgb.pixels().map(|p| decode(p.0)).collect();
+    let mut vectors: Vec<Vec3> = rgb.pixels().map(|p| decode(p.0, two_channel)).collect();
     let encode = |v: &[Vec3]| -> Vec<u8> {
         if wide {
             v.iter()
@@ -109,7 +97,7 @@ pub fn normal_map(img: &DynamicImage) -> TextureData {
                     let e = (*n + Vec3::ONE) * 0.5;
                     [e.x, e.y, e.z, 1.0]
                         .into_iter()
-                        .flat_map(|c| f16_bits(c.clamp(0.0, 1.0)).to_le_bytes())
+                        .flat_map(|c| half::f16::from_f32(c.clamp(0.0, 1.0)).to_le_bytes())
                 })
                 .collect()
         } else {
@@ -189,9 +177,29 @@ mod tests {
         img.put_pixel(1, 0, px(l, 0.5));
         img.put_pixel(0, 1, px(0.5, t));
         img.put_pixel(1, 1, px(0.5, l));
-        let d = normal_map(&DynamicImage::ImageRgb32F(img));
+        let d = normal_map(&DynamicImage::ImageRgb32F(img), false);
         assert_eq!(d.levels.len(), 2);
         assert_eq!(d.levels[1], vec![128, 128, 255, 255]);
+    }
+
+    #[test]
+    fn two_channel_mips_ignore_the_blue_channel() {
+        // Two texels tilted ±x by 0.6 (z = 0.8), with a blue channel of 0 as BC5-style maps
+        // leave it. Read as two-channel, their mip is +Z. Read with the blue channel, the
+        // vectors (±0.6, 0, −1) average to −Z: a map facing backwards.
+        let mut img = image::Rgb32FImage::new(2, 1);
+        img.put_pixel(0, 0, image::Rgb([0.8, 0.5, 0.0]));
+        img.put_pixel(1, 0, image::Rgb([0.2, 0.5, 0.0]));
+        let img = DynamicImage::ImageRgb32F(img);
+        assert_eq!(normal_map(&img, true).levels[1], vec![128, 128, 255, 255]);
+        assert_eq!(normal_map(&img, false).levels[1], vec![128, 128, 0, 255]);
+        // And a texel whose x and y alone are kept: (0.6, 0) stays (0.6, 0) when its
+        // 2×1 neighbour is itself.
+        let mut one = image::Rgb32FImage::new(2, 1);
+        one.put_pixel(0, 0, image::Rgb([0.8, 0.5, 0.0]));
+        one.put_pixel(1, 0, image::Rgb([0.8, 0.5, 0.0]));
+        let d = normal_map(&DynamicImage::ImageRgb32F(one), true);
+        assert_eq!(d.levels[1], vec![204, 128, 230, 255]);
     }
 
     #[test]
@@ -201,16 +209,9 @@ mod tests {
             2,
             image::Rgba([32768, 32768, 65535, 65535]),
         );
-        let d = normal_map(&DynamicImage::ImageRgba16(img));
+        let d = normal_map(&DynamicImage::ImageRgba16(img), false);
         assert_eq!(d.format, wgpu::TextureFormat::Rgba16Float);
         assert_eq!(d.levels.len(), 3);
         assert_eq!(d.levels[0].len(), 4 * 2 * 8);
-    }
-
-    #[test]
-    fn half_floats() {
-        assert_eq!(f16_bits(0.0), 0);
-        assert_eq!(f16_bits(1.0), 0x3c00);
-        assert_eq!(f16_bits(0.5), 0x3800);
     }
 }

@@ -8,39 +8,17 @@
 
 #![allow(clippy::unwrap_used)] // test helpers: a failure is the test failing
 
-use std::io::Cursor;
-use std::path::PathBuf;
-use std::sync::Arc;
+mod common;
 
+use std::path::PathBuf;
+
+use common::{assert_no_errors, diff, png, renderer};
 use glam::{Vec2, Vec3, Vec4};
-use image::{ImageFormat, Rgba, RgbaImage};
+use image::{Rgba, RgbaImage};
 use tbn_core::{
     Image, ImageSource, Material, NormalTexture, Primitive, Scene, TextureRef, UvConvention,
 };
 use tbn_render::{Bounds, Camera, RenderOptions, Renderer, ShadingSpace, UploadOptions, View};
-
-fn renderer() -> Renderer {
-    let r = Renderer::new_headless().unwrap_or_else(|e| panic!("{e}"));
-    if let Some(a) = r.adapter_info() {
-        eprintln!(
-            "adapter: {} ({:?}, {:?}), driver {}",
-            a.name, a.backend, a.device_type, a.driver_info
-        );
-    }
-    r
-}
-
-fn assert_no_errors(r: &Renderer) {
-    let e = r.take_errors();
-    assert!(e.is_empty(), "wgpu validation errors: {e:?}");
-}
-
-fn png(img: &RgbaImage) -> Arc<[u8]> {
-    let mut bytes = Vec::new();
-    img.write_to(&mut Cursor::new(&mut bytes), ImageFormat::Png)
-        .unwrap();
-    Arc::from(bytes)
-}
 
 /// A unit quad in z = 0 facing +Z, T = +X, B = +Y (glTF UVs: v runs down the image), with
 /// a uniform normal map of tangent-space vector `n` (or none), grey base colour.
@@ -86,6 +64,7 @@ fn quad_scene(normal: Option<Vec3>, green_down: bool) -> Scene {
                 image: 0,
                 tex_coord: 0,
                 transform: None,
+                sampler: Default::default(),
             },
             scale: 1.0,
         });
@@ -108,22 +87,6 @@ fn render(
         .unwrap();
     assert_no_errors(r);
     img
-}
-
-/// (max channel difference, mean channel difference, fraction of pixels over `tol`).
-fn diff(a: &RgbaImage, b: &RgbaImage, tol: u8) -> (u8, f64, f64) {
-    assert_eq!(a.dimensions(), b.dimensions());
-    let mut max = 0u8;
-    let mut sum = 0u64;
-    let mut over = 0usize;
-    for (p, q) in a.pixels().zip(b.pixels()) {
-        let d = (0..3).map(|c| p.0[c].abs_diff(q.0[c])).max().unwrap_or(0);
-        max = max.max(d);
-        sum += u64::from(d);
-        over += usize::from(d > tol);
-    }
-    let n = (a.width() * a.height()) as f64;
-    (max, sum as f64 / n, over as f64 / n)
 }
 
 fn oblique(b: Bounds) -> Camera {
@@ -472,9 +435,7 @@ fn default_scene_in_every_view_matches_goldens() {
     assert!(failures.is_empty(), "changed: {failures:?}");
 }
 
-fn assets() -> Option<PathBuf> {
-    tbn_core::shared_assets::dir_or_skip()
-}
+use common::assets;
 
 #[test]
 fn shared_assets_render_without_validation_errors() {
@@ -737,11 +698,11 @@ fn two_channel_maps_rebuild_z() {
     let rebuilt = render(
         &mut r,
         &two,
-        UploadOptions::default(),
-        RenderOptions {
+        UploadOptions {
             two_channel: true,
             ..Default::default()
         },
+        RenderOptions::default(),
         oblique,
         64,
     );

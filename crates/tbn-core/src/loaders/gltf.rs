@@ -17,8 +17,9 @@ use gltf::{Accessor, Document};
 use super::{MAX_ELEMENTS, finish_primitive};
 use crate::error::{LoadError, MeshError};
 use crate::mesh::{
-    Image, ImageSource, Instance, Material, Mesh, MeshPrimitive, NormalTexture, Primitive, Scene,
-    Skipped, SourceFormat, TextureRef, TextureTransform, UvConvention,
+    Filter, Image, ImageSource, Instance, Material, Mesh, MeshPrimitive, MinFilter, NormalTexture,
+    Primitive, Sampler, Scene, Skipped, SourceFormat, TextureRef, TextureTransform, UvConvention,
+    WrapMode,
 };
 
 /// Loads a `.gltf` or `.glb` file; buffers and images are resolved relative to its folder.
@@ -358,6 +359,35 @@ fn texture_ref(info: &gltf::texture::Info<'_>) -> TextureRef {
             scale: Vec2::from(t.scale()),
             tex_coord: t.tex_coord(),
         }),
+        sampler: sampler(&info.texture()),
+    }
+}
+
+/// The texture's sampler as a value; a texture without one gets glTF's defaults (repeat,
+/// filters left to the renderer).
+fn sampler(texture: &gltf::Texture<'_>) -> Sampler {
+    use gltf::texture::{MagFilter, MinFilter as M, WrappingMode};
+    let s = texture.sampler();
+    let wrap = |w: WrappingMode| match w {
+        WrappingMode::Repeat => WrapMode::Repeat,
+        WrappingMode::ClampToEdge => WrapMode::ClampToEdge,
+        WrappingMode::MirroredRepeat => WrapMode::MirroredRepeat,
+    };
+    Sampler {
+        wrap_s: wrap(s.wrap_s()),
+        wrap_t: wrap(s.wrap_t()),
+        mag_filter: s.mag_filter().map(|f| match f {
+            MagFilter::Nearest => Filter::Nearest,
+            MagFilter::Linear => Filter::Linear,
+        }),
+        min_filter: s.min_filter().map(|f| match f {
+            M::Nearest => MinFilter::Nearest,
+            M::Linear => MinFilter::Linear,
+            M::NearestMipmapNearest => MinFilter::NearestMipmapNearest,
+            M::LinearMipmapNearest => MinFilter::LinearMipmapNearest,
+            M::NearestMipmapLinear => MinFilter::NearestMipmapLinear,
+            M::LinearMipmapLinear => MinFilter::LinearMipmapLinear,
+        }),
     }
 }
 
@@ -425,6 +455,7 @@ fn load_materials(document: &Document) -> Result<Vec<Material>, String> {
                         image: normal.texture().source().index(),
                         tex_coord: normal.tex_coord(),
                         transform,
+                        sampler: sampler(&normal.texture()),
                     },
                     scale: normal.scale(),
                 })
@@ -834,6 +865,36 @@ fn read_primitive(
     })
 }
 
+/// glTF 2.0, "Meshes": "When normals are not specified, client implementations MUST
+/// calculate flat normals and the provided tangents (if present) MUST be ignored." A
+/// primitive without NORMAL is split into one vertex per corner (every UV set copied) with
+/// its face's normal, and loses its tangents; the flag says whether it had some.
+fn flat_without_normals(mut primitive: Primitive) -> Result<(Primitive, bool), MeshError> {
+    if !primitive.normals.is_empty() || primitive.positions.is_empty() {
+        return Ok((primitive, false));
+    }
+    // The indices must be in range before the split reads through them.
+    let probe = Primitive {
+        normals: vec![Vec3::Z; primitive.positions.len()],
+        tangents: None,
+        ..primitive.clone()
+    };
+    probe.validate()?;
+    let (source, normals) = crate::normals::flat(&primitive.positions, &primitive.indices);
+    let gather =
+        |values: &[Vec2]| -> Vec<Vec2> { source.iter().map(|&v| values[v as usize]).collect() };
+    let had_tangents = primitive.tangents.take().is_some();
+    primitive.positions = source
+        .iter()
+        .map(|&v| primitive.positions[v as usize])
+        .collect();
+    primitive.uv_sets = primitive.uv_sets.iter().map(|set| gather(set)).collect();
+    primitive.indices = (0..source.len() as u32).collect();
+    primitive.normals = normals;
+    primitive.normals_reconstructed = true;
+    Ok((primitive, had_tangents))
+}
+
 fn load_meshes(
     document: &Document,
     buffers: &[Vec<u8>],
@@ -859,6 +920,20 @@ fn load_meshes(
                 continue;
             }
             let primitive = read_primitive(&primitive, buffers)
+                .and_then(|read| {
+                    let (flat, ignored_tangents) = flat_without_normals(read)?;
+                    if ignored_tangents {
+                        skipped.push(Skipped {
+                            mesh: m,
+                            primitive: p,
+                            reason: "TANGENT ignored: the primitive has no NORMAL, so it is \
+                                     flat-shaded and its stored tangents must be ignored \
+                                     (glTF 2.0, Meshes)"
+                                .into(),
+                        });
+                    }
+                    Ok(flat)
+                })
                 .and_then(finish_primitive)
                 .map_err(|source| LoadError::Primitive {
                     path: path.to_owned(),

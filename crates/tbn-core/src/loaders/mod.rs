@@ -2,8 +2,9 @@
 //!
 //! Loading resolves every buffer and image *path or byte range* but decodes no pixels;
 //! see [`crate::Image::decode`]. Every primitive a loader returns passes
-//! [`crate::Primitive::validate`], has only finite values, and has normals (reconstructed
-//! with [`crate::normals::angle_weighted`] where the file has none).
+//! [`crate::Primitive::validate`], has only finite values, and has normals where the file
+//! has none: flat ([`crate::normals::flat`]) for glTF, as its specification requires, and
+//! smooth ([`crate::normals::angle_weighted`]) for OBJ.
 
 #[cfg(feature = "gltf")]
 pub mod gltf;

@@ -17,8 +17,8 @@ use glam::{Mat4, Vec2, Vec3, Vec4};
 use super::{MAX_ELEMENTS, finish_primitive};
 use crate::error::{LoadError, MeshError};
 use crate::mesh::{
-    Image, ImageSource, Instance, Material, Mesh, MeshPrimitive, NormalTexture, Primitive, Scene,
-    SourceFormat, TextureRef, UvConvention,
+    Image, ImageSource, Instance, Material, Mesh, MeshPrimitive, NormalTexture, Primitive, Sampler,
+    Scene, SourceFormat, TextureRef, UvConvention,
 };
 
 /// Loads an `.obj` file and the `.mtl` libraries it names (relative to its folder).
@@ -263,10 +263,23 @@ struct TextureSpec<'a> {
     file: &'a str,
     /// `-bm`, the bump multiplier.
     bump_multiplier: Option<f32>,
+    /// `-clamp on`: texture coordinates are clamped to [0, 1] instead of repeating.
+    clamp: bool,
+}
+
+impl TextureSpec<'_> {
+    /// The sampler the options ask for: MTL textures repeat unless `-clamp on`.
+    fn sampler(&self) -> Sampler {
+        if self.clamp {
+            Sampler::CLAMP
+        } else {
+            Sampler::default()
+        }
+    }
 }
 
 /// Splits MTL texture options (`-bm 1.0 -s 1 1 1 file.png`) from the file name. Options
-/// other than `-bm` are skipped with their arguments; the rest of the line, spaces
+/// other than `-bm` and `-clamp` are skipped with their arguments; the rest of the line, spaces
 /// included, is the file name.
 fn parse_texture_spec(spec: &str) -> Result<TextureSpec<'_>, String> {
     /// The next whitespace-separated word of `rest`, and what follows it.
@@ -280,6 +293,7 @@ fn parse_texture_spec(spec: &str) -> Result<TextureSpec<'_>, String> {
     }
     let mut rest = spec;
     let mut bump_multiplier = None;
+    let mut clamp = false;
     while let Some((word, after)) = next_word(rest) {
         let (min_args, max_args) = match word {
             "-o" | "-s" | "-t" => (1, 3),
@@ -313,6 +327,9 @@ fn parse_texture_spec(spec: &str) -> Result<TextureSpec<'_>, String> {
                 .ok_or_else(|| format!("-bm {:?} is not a finite number", args.first()))?;
             bump_multiplier = Some(value);
         }
+        if word == "-clamp" {
+            clamp = args.first().is_some_and(|a| a.eq_ignore_ascii_case("on"));
+        }
     }
     let file = rest.trim();
     if file.is_empty() {
@@ -321,6 +338,7 @@ fn parse_texture_spec(spec: &str) -> Result<TextureSpec<'_>, String> {
     Ok(TextureSpec {
         file,
         bump_multiplier,
+        clamp,
     })
 }
 
@@ -354,6 +372,7 @@ fn convert_material(
                 image: images.add(spec.file),
                 tex_coord: 0,
                 transform: None,
+                sampler: spec.sampler(),
             })
         }
     };
@@ -370,6 +389,7 @@ fn convert_material(
                     image: images.add(spec.file),
                     tex_coord: 0,
                     transform: None,
+                    sampler: spec.sampler(),
                 },
                 scale: spec.bump_multiplier.unwrap_or(1.0),
             })
@@ -450,6 +470,7 @@ mod tests {
         TextureSpec {
             file,
             bump_multiplier,
+            clamp: false,
         }
     }
 
@@ -463,9 +484,19 @@ mod tests {
             parse_texture_spec("cube-normal.png"),
             Ok(spec("cube-normal.png", None))
         );
+        // `-clamp on` clamps the texture coordinates (MTL: "-clamp on | off").
+        let clamped = parse_texture_spec("-s 2 2 -o 0.5 -bm 0.25 -clamp on My Normal Map.png");
         assert_eq!(
-            parse_texture_spec("-s 2 2 -o 0.5 -bm 0.25 -clamp on My Normal Map.png"),
-            Ok(spec("My Normal Map.png", Some(0.25)))
+            clamped,
+            Ok(TextureSpec {
+                clamp: true,
+                ..spec("My Normal Map.png", Some(0.25))
+            })
+        );
+        assert_eq!(clamped.map(|s| s.sampler()), Ok(Sampler::CLAMP));
+        assert_eq!(
+            parse_texture_spec("-clamp off a.png").map(|s| s.sampler()),
+            Ok(Sampler::default())
         );
         assert_eq!(
             parse_texture_spec(

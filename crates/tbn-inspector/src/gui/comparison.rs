@@ -278,6 +278,7 @@ mod tests {
                     image: 0,
                     tex_coord: 1,
                     transform: None,
+                    sampler: Default::default(),
                 },
                 scale: 1.0,
             }),

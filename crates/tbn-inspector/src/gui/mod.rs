@@ -344,6 +344,7 @@ impl Inspector {
             image,
             tex_coord: 0,
             transform: None,
+            sampler: Default::default(),
         };
         if base {
             m.base_color_texture = Some(tbn_core::TextureRef {

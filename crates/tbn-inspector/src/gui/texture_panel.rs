@@ -188,13 +188,10 @@ impl Inspector {
                 egui::Color32::WHITE,
             );
             let convention = prim.uv_convention;
-            // Image space: x = u, y = v for glTF (top-left origin), y = 1 − v for OBJ.
+            // Image space, as the renderer samples it.
             let to_screen = |uv: glam::Vec2| {
-                let y = match convention {
-                    tbn_core::UvConvention::TopLeft => uv.y,
-                    tbn_core::UvConvention::BottomLeft => 1.0 - uv.y,
-                };
-                rect.min + egui::vec2(uv.x * rect.width(), y * rect.height())
+                let p = crate::gui::uv_overlay::to_image(uv, convention);
+                rect.min + egui::vec2(p.x * rect.width(), p.y * rect.height())
             };
             let texel = rect.width() / w;
             if arrows && texel >= ARROW_TEXEL_POINTS {

@@ -31,12 +31,10 @@ pub(crate) fn triangle_colour(uv: [Vec2; 3], convention: UvConvention) -> Rgba {
 /// The seam colour.
 pub(crate) const SEAM: Rgba = [40, 255, 120, 255];
 
-/// UV to image position: x = u, y = v for top-left UVs (glTF), y = 1 − v for OBJ's.
+/// UV to image position (0..1, y down): the rule the renderer samples by,
+/// [`UvConvention::to_v_down`] (x = u, y = v for glTF, y = 1 − v for OBJ).
 pub(crate) fn to_image(uv: Vec2, convention: UvConvention) -> Vec2 {
-    match convention {
-        UvConvention::TopLeft => uv,
-        UvConvention::BottomLeft => Vec2::new(uv.x, 1.0 - uv.y),
-    }
+    convention.to_v_down(uv)
 }
 
 /// Rasterises the UV layout of `prim` (UV set `uv_set`) into a `w` × `h` RGBA image

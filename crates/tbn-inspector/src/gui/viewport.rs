@@ -23,6 +23,8 @@ pub(crate) struct UploadKey {
     pub(crate) all_tangents: bool,
     pub(crate) method: Option<TangentMethod>,
     pub(crate) diff_against: Option<TangentMethod>,
+    /// Normal maps read as two-channel (their mips are built for it).
+    pub(crate) two_channel: bool,
 }
 
 /// The renderer on egui's device and what it has uploaded.
@@ -148,6 +150,7 @@ impl Inspector {
             // The method-diff view draws A against B; the other views the tangents as loaded.
             method: if diff { self.settings.cmp_a } else { None },
             diff_against: diff.then_some(self.settings.cmp_b),
+            two_channel: self.settings.two_channel,
         }
     }
 
@@ -185,6 +188,7 @@ impl Inspector {
                 all_tangents: key.all_tangents,
                 explicit_bitangents: false,
                 diff_against: key.diff_against,
+                two_channel: key.two_channel,
             };
             let what = if key.diff_against.is_some() {
                 "computing the method difference"
@@ -255,7 +259,6 @@ impl Inspector {
             // The live comparison renders both halves full size and splits them on screen.
             view: if live_compare { View::Lit } else { view },
             flip_green: self.settings.flip_green,
-            two_channel: self.settings.two_channel,
             normal_scale: self.settings.normal_scale,
             cull_back_faces: !self.settings.show_back_faces,
             lines,
