@@ -366,6 +366,46 @@ fn avocado_and_water_bottle() {
 }
 
 #[test]
+fn texture_samplers_are_read_as_the_file_gives_them() {
+    // TextureSettingsTest names its samplers by what they do; a texture without a sampler
+    // (TextureCoordinateTest's `samplers: [{}]`) gets glTF's defaults: repeat, no filters.
+    let Some(dir) = assets() else { return };
+    let scene = load_asset(&dir, "TextureSettingsTest/glTF/TextureSettingsTest.gltf");
+    let sampler = |material: &str| {
+        scene
+            .materials
+            .iter()
+            .find(|m| m.name.as_deref() == Some(material))
+            .and_then(|m| m.base_color_texture)
+            .map(|t| t.sampler)
+            .unwrap_or_else(|| panic!("{material}"))
+    };
+    use tbn_core::{Filter, MinFilter, Sampler, WrapMode};
+    let mirror_s = sampler("TextureMirrorMaterialS");
+    assert_eq!(
+        mirror_s,
+        Sampler {
+            wrap_s: WrapMode::MirroredRepeat,
+            wrap_t: WrapMode::Repeat,
+            mag_filter: Some(Filter::Linear),
+            min_filter: Some(MinFilter::NearestMipmapLinear),
+        }
+    );
+    assert_eq!(
+        sampler("TextureClampMaterialT").wrap_t,
+        WrapMode::ClampToEdge
+    );
+    assert_eq!(sampler("TextureClampMaterialT").wrap_s, WrapMode::Repeat);
+    let scene = load_asset(
+        &dir,
+        "TextureCoordinateTest/glTF/TextureCoordinateTest.gltf",
+    );
+    let t = scene.materials[1].base_color_texture.expect("texture");
+    assert_eq!(t.sampler, Sampler::default());
+    assert_eq!(t.sampler.min(), MinFilter::LinearMipmapLinear);
+}
+
+#[test]
 fn toy_car_texture_transform() {
     let Some(dir) = assets() else { return };
     let scene = load_asset(&dir, "ToyCar/glTF/ToyCar.gltf");
