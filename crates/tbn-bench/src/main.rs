@@ -228,10 +228,8 @@ pub struct Row {
     pub mesh: String,
     /// Triangles.
     pub triangles: usize,
-    /// Method, as on the CLI.
-    pub method: String,
-    /// Lengyel's face weighting.
-    pub weighting: Option<String>,
+    /// Method, by its name (Lengyel's weighting included).
+    pub method: TangentMethod,
     /// `f32` or `f64`.
     pub precision: String,
     /// Rayon threads.
@@ -435,11 +433,7 @@ fn run(quick: bool) -> Result<Results> {
             let row = Row {
                 mesh: mesh.name.into(),
                 triangles: tris,
-                method: v.method.name().into(),
-                weighting: match v.method {
-                    TangentMethod::Lengyel(w) => Some(format!("{w:?}").to_lowercase()),
-                    _ => None,
-                },
+                method: v.method,
                 precision: match v.precision {
                     Precision::F32 => "f32".into(),
                     Precision::F64 => "f64".into(),

@@ -2,6 +2,7 @@
 //! so that `tbn-bench readme --check` can prove they match the committed JSON.
 
 use std::fmt::Write;
+use tbn_core::TangentMethod;
 
 use anyhow::{Result, bail};
 
@@ -20,10 +21,7 @@ fn main_mesh(r: &Results) -> Option<(String, usize)> {
 }
 
 fn label(row: &Row) -> String {
-    let mut s = row.method.clone();
-    if let Some(w) = &row.weighting {
-        let _ = write!(s, " {w}");
-    }
+    let mut s = row.method.name().to_owned();
     if row.precision == "f64" {
         s.push_str(" f64");
     }
@@ -36,7 +34,9 @@ fn label(row: &Row) -> String {
 fn reference_ms(r: &Results, mesh: &str, tris: usize) -> Option<f64> {
     r.results
         .iter()
-        .find(|x| x.mesh == mesh && x.triangles == tris && x.method == "mikktspace-reference")
+        .find(|x| {
+            x.mesh == mesh && x.triangles == tris && x.method == TangentMethod::MikkTSpaceReference
+        })
         .map(|x| x.median_ms)
 }
 
@@ -308,12 +308,12 @@ pub fn plot_svg(r: &Results) -> String {
     );
     for (i, row) in rows.iter().enumerate() {
         let (x, y) = (px(xs[i]), py(ys[i]));
-        let colour = match row.method.as_str() {
-            "seed" => "#d62728",
-            "lengyel" => "#ff7f0e",
-            "mikktspace" => "#2ca02c",
-            "mikktspace-reference" => "#1f77b4",
-            _ => "#7f7f7f",
+        let colour = match row.method {
+            TangentMethod::Seed => "#d62728",
+            TangentMethod::Lengyel(_) => "#ff7f0e",
+            TangentMethod::MikkTSpace => "#2ca02c",
+            TangentMethod::MikkTSpaceReference => "#1f77b4",
+            TangentMethod::Basis => "#7f7f7f",
         };
         let _ = writeln!(
             s,

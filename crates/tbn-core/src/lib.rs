@@ -8,10 +8,13 @@
 //! - [`tangents`]: every tangent method behind one [`TangentMethod`] enum — the
 //!   assignment's `Seed`, `Lengyel`, our `MikkTSpace`, the `MikkTSpaceReference` and `Basis`;
 //! - [`policy`]: which primitives need tangents at all, and where they come from;
+//! - [`tangent_stage`]: a decision carried out, as the one result every later stage reads
+//!   ([`tangent_stage::FramesCache`] shares generated frames between them);
 //! - [`diagnostics`]: UV seams, mirrored islands, degenerate triangles, non-manifold edges
 //!   and a lint of stored tangents;
 //! - [`normal_map_convention`]: guesses a normal map's green direction and channel count
 //!   from its pixels;
+//! - [`texel`]: decoding a normal-map texel (linear, green up or down, two-channel);
 //! - [`analytic`]: surfaces with exactly known frames, for tests and benchmarks.
 //!
 //! Conventions: frames are `Vec4` in glTF's convention, bitangent = cross(N, T.xyz) · w;
@@ -27,7 +30,9 @@ pub mod normal_map_convention;
 pub mod normals;
 pub mod policy;
 pub mod shared_assets;
+pub mod tangent_stage;
 pub mod tangents;
+pub mod texel;
 
 pub use error::{LoadError, MeshError, TangentError, TextureError};
 pub use mesh::{
@@ -36,5 +41,6 @@ pub use mesh::{
     WrapMode,
 };
 pub use tangents::{
-    FaceWeighting, Precision, TangentFrames, TangentMethod, TangentOptions, TangentReport, generate,
+    FaceWeighting, Precision, TangentFrames, TangentMethod, TangentOptions, TangentReport,
+    UnknownMethod, generate,
 };

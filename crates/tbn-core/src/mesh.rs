@@ -488,6 +488,17 @@ impl Scene {
             .flat_map(|(m, mesh)| mesh.primitives.iter().map(move |p| (m, p)))
     }
 
+    /// Iterates `(mesh index, position in the mesh's primitives, mesh primitive)` in file
+    /// order: the position is what [`crate::tangent_stage::FramesKey::slot`] counts.
+    pub fn slots(&self) -> impl Iterator<Item = (usize, usize, &MeshPrimitive)> {
+        self.meshes.iter().enumerate().flat_map(|(m, mesh)| {
+            mesh.primitives
+                .iter()
+                .enumerate()
+                .map(move |(slot, p)| (m, slot, p))
+        })
+    }
+
     /// The material of a primitive, if it has one.
     pub fn material_of(&self, primitive: &Primitive) -> Option<&Material> {
         primitive.material.and_then(|m| self.materials.get(m))

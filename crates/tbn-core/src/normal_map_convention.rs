@@ -112,7 +112,9 @@ pub fn examine(width: usize, height: usize, rgba: &[u8]) -> Option<NormalMapHint
     // Decoded from [0, 1] to [−1, 1] (linear, not sRGB).
     let decode = |x: usize, y: usize| {
         let p = &rgba[4 * (y * width + x)..];
-        [p[0], p[1], p[2]].map(|c| f32::from(c) / 255.0 * 2.0 - 1.0)
+        crate::texel::DecodedTexel::from_rgb8([p[0], p[1], p[2]])
+            .vector()
+            .to_array()
     };
     let (mut lengths, mut negative) = (0.0f64, 0usize);
     let (mut blue_min, mut blue_max) = (u8::MAX, u8::MIN);

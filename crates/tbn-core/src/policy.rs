@@ -4,11 +4,11 @@
 //! tangent-space normal map (or another tangent consumer such as anisotropy) reads. The
 //! default [`TangentPolicy::Auto`] keeps valid stored tangents, generates MikkTSpace only
 //! for primitives whose material has a normal texture and that have the UV set it samples,
-//! and generates nothing otherwise. Every decision comes with its reason.
+//! and generates nothing otherwise. Every decision comes with its reason;
+//! [`crate::tangent_stage`] carries decisions out.
 
 use crate::mesh::{Primitive, Scene};
-use crate::tangents::{TangentFrames, TangentMethod, TangentOptions};
-use crate::{TangentError, generate};
+use crate::tangents::TangentMethod;
 
 /// How to choose tangents for each primitive.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -34,8 +34,8 @@ pub enum Decision {
     },
     /// Generate with this method from this UV set.
     Generate {
-        /// The method's CLI name.
-        method: String,
+        /// The method (serialised by its name).
+        method: TangentMethod,
         /// The UV set.
         uv_set: usize,
         /// Why.
@@ -99,7 +99,7 @@ pub fn decide(scene: &Scene, primitive: &Primitive, policy: TangentPolicy) -> De
     let uv_set = normal_texture.map_or(0, |n| n.texture.uv_set() as usize);
     let has_uvs = primitive.uvs(uv_set).is_some();
     let generate = |method: TangentMethod, reason: String| Decision::Generate {
-        method: method.name().to_owned(),
+        method,
         uv_set,
         reason,
     };
@@ -152,50 +152,6 @@ pub fn decide(scene: &Scene, primitive: &Primitive, policy: TangentPolicy) -> De
             }
         }
     }
-}
-
-/// The tangents a primitive ends up with under a decision: the stored ones, generated
-/// ones, or none.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Resolved {
-    /// The file's tangents, one per vertex.
-    Stored(Vec<glam::Vec4>),
-    /// Generated frames (possibly with split vertices).
-    Generated(TangentFrames),
-    /// No tangents.
-    None,
-}
-
-/// Carries out a decision.
-pub fn resolve(primitive: &Primitive, decision: &Decision) -> Result<Resolved, TangentError> {
-    match decision {
-        Decision::KeepStored { .. } => Ok(primitive
-            .tangents
-            .clone()
-            .map_or(Resolved::None, Resolved::Stored)),
-        Decision::Generate { method, uv_set, .. } => {
-            let method = method_from_name(method).unwrap_or(TangentMethod::MikkTSpace);
-            let options = TangentOptions {
-                uv_set: *uv_set,
-                ..TangentOptions::new(method)
-            };
-            generate(primitive, &options).map(Resolved::Generated)
-        }
-        Decision::NotNeeded { .. } | Decision::Impossible { .. } => Ok(Resolved::None),
-    }
-}
-
-/// Parses a CLI method name (`seed`, `lengyel`, `mikktspace`, `mikktspace-reference`,
-/// `basis`); `lengyel` uses angle weighting.
-pub fn method_from_name(name: &str) -> Option<TangentMethod> {
-    Some(match name {
-        "seed" => TangentMethod::Seed,
-        "lengyel" => TangentMethod::Lengyel(crate::FaceWeighting::Angle),
-        "mikktspace" => TangentMethod::MikkTSpace,
-        "mikktspace-reference" => TangentMethod::MikkTSpaceReference,
-        "basis" => TangentMethod::Basis,
-        _ => return None,
-    })
 }
 
 #[cfg(test)]
@@ -253,7 +209,11 @@ mod tests {
         ));
         assert!(matches!(
             auto(&scene(true, None, true)),
-            Decision::Generate { ref method, uv_set: 0, .. } if method == "mikktspace"
+            Decision::Generate {
+                method: TangentMethod::MikkTSpace,
+                uv_set: 0,
+                ..
+            }
         ));
         let d = auto(&scene(true, bad.clone(), true));
         assert!(d.reason().contains("w = 0.5"), "{d:?}");

@@ -5,7 +5,7 @@ mod common;
 use common::primitive;
 use glam::{Vec2, Vec3, Vec4};
 use tbn_core::Scene;
-use tbn_core::diagnostics::{PrimitiveDiagnostics, examine};
+use tbn_core::diagnostics::{Elements, PrimitiveDiagnostics, examine};
 
 fn diagnose(p: tbn_core::Primitive) -> PrimitiveDiagnostics {
     let scene = Scene::from_primitive(p);
@@ -116,7 +116,7 @@ fn flipped_triangle_is_found() {
     assert_eq!(d.islands.flipped_triangles, 1);
     assert_eq!(d.islands.mirror_edges, 2);
     assert_eq!(codes(&d), ["flipped-uv-triangles"]);
-    assert_eq!(d.findings[0].elements, [0]);
+    assert_eq!(d.findings[0].elements, Elements::Triangles(vec![0]));
 }
 
 #[test]
@@ -133,7 +133,7 @@ fn degenerate_and_non_manifold() {
     assert_eq!(d.non_manifold_edges, 1);
     assert_eq!(d.degenerate_triangles, 1);
     assert_eq!(codes(&d), ["degenerate-triangles", "non-manifold-edges"]);
-    assert_eq!(d.findings[0].elements, [3]);
+    assert_eq!(d.findings[0].elements, Elements::Triangles(vec![3]));
 }
 
 #[test]

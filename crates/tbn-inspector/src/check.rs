@@ -185,11 +185,12 @@ fn print_text(r: &FileReport, out: &mut impl Write) -> std::io::Result<()> {
                 format!(
                     " [{}{}]",
                     f.elements
+                        .indices()
                         .iter()
                         .map(u32::to_string)
                         .collect::<Vec<_>>()
                         .join(", "),
-                    if f.elements.len() == diagnostics::MAX_LISTED {
+                    if f.elements.indices().len() == diagnostics::MAX_LISTED {
                         ", …"
                     } else {
                         ""

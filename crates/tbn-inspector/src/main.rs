@@ -3,7 +3,7 @@
 //! Exit codes: 0 clean, 1 findings, 2 error.
 
 mod check;
-mod method_arg;
+mod cli_args;
 
 mod render;
 mod tangents;
@@ -13,7 +13,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use method_arg::MethodArg;
+use cli_args::{MethodArg, ViewArg};
 
 #[derive(Parser)]
 #[command(
@@ -35,10 +35,10 @@ struct Cli {
     /// Window size, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x800")]
     size: String,
-    /// The inspector's first view (lit, compare, tangent, … as for `tbn render`); default:
-    /// the view of the last session.
-    #[arg(long)]
-    view: Option<String>,
+    /// The inspector's first view (as for `tbn render`); default: the view of the last
+    /// session.
+    #[arg(long, value_enum)]
+    view: Option<ViewArg>,
     /// Start with T/B/N lines on, for every N-th vertex.
     #[arg(long, value_name = "N")]
     lines: Option<usize>,
@@ -73,7 +73,7 @@ enum Command {
         /// A glTF (.gltf, .glb) or OBJ file.
         file: PathBuf,
         /// The tangent method.
-        #[arg(long, value_enum, default_value_t = MethodArg::Mikktspace)]
+        #[arg(long, value_enum, default_value = "mikktspace")]
         method: MethodArg,
         /// The UV set to derive tangents from (default: the normal texture's texCoord, else 0).
         #[arg(long)]
@@ -98,20 +98,11 @@ fn main() -> ExitCode {
     let mut out = std::io::stdout().lock();
     let Some(command) = cli.command else {
         let result = render::parse_size(&cli.size).and_then(|size| {
-            let view = match &cli.view {
-                None => None,
-                Some(name) => Some(tbn_render::View::from_name(name).ok_or_else(|| {
-                    anyhow::anyhow!(
-                        "--view {name}: expected one of {}",
-                        tbn_render::View::ALL.map(tbn_render::View::name).join(", ")
-                    )
-                })?),
-            };
             tbn_inspector::gui::run(tbn_inspector::gui::Launch {
                 file: cli.file,
                 screenshot: cli.screenshot,
                 size,
-                view,
+                view: cli.view.map(|v| v.0),
                 lines: cli.lines,
                 bench_frames: cli.bench_frames,
                 texture_panel: cli.texture_panel,
@@ -133,7 +124,7 @@ fn main() -> ExitCode {
             uv_set,
             f64,
             json,
-        } => tangents::run(&file, method.method(), uv_set, f64, json, &mut out),
+        } => tangents::run(&file, method.0, uv_set, f64, json, &mut out),
         Command::Render(args) => render::run(&args, &mut out),
     };
     match result {

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::{Context, bail};
 use tbn_core::TangentMethod;
 
-use crate::method_arg::MethodArg;
+use crate::cli_args::{MethodArg, ViewArg};
 use tbn_render::{Camera, RenderOptions, Renderer, ShadingSpace, UploadOptions, View};
 
 /// The subcommand's arguments.
@@ -20,10 +20,9 @@ pub struct Args {
     /// Image size, WIDTHxHEIGHT.
     #[arg(long, default_value = "512x512")]
     pub size: String,
-    /// What to draw: lit, lit-flat, compare, tangent, bitangent, normal, handedness, uv,
-    /// texel-normal, shading-normal, method-diff.
-    #[arg(long, default_value = "lit")]
-    pub view: String,
+    /// What to draw.
+    #[arg(long, value_enum, default_value = "lit")]
+    pub view: ViewArg,
     /// Tangent method for primitives that need tangents (default: stored if valid, else
     /// mikktspace); for method-diff, the method compared with the tangents in use (default:
     /// seed).
@@ -102,13 +101,7 @@ fn parse_camera(s: &str, bounds: tbn_render::Bounds) -> anyhow::Result<Camera> {
 
 /// Runs the subcommand; returns the exit code.
 pub fn run(args: &Args, out: &mut impl Write) -> anyhow::Result<u8> {
-    let view = View::from_name(&args.view).with_context(|| {
-        format!(
-            "--view {}: expected one of {}",
-            args.view,
-            View::ALL.map(View::name).join(", ")
-        )
-    })?;
+    let view = args.view.0;
     let (w, h) = parse_size(&args.size)?;
     if !(args.normal_scale.is_finite() && (0.0..=16.0).contains(&args.normal_scale)) {
         bail!("--normal-scale {}: expected 0 to 16", args.normal_scale);
@@ -128,11 +121,11 @@ pub fn run(args: &Args, out: &mut impl Write) -> anyhow::Result<u8> {
         method: if view == View::MethodDiff {
             None
         } else {
-            args.method.map(MethodArg::method)
+            args.method.map(|m| m.0)
         },
         all_tangents: view.needs_tangents(),
         diff_against: if view == View::MethodDiff {
-            Some(args.method.map_or(TangentMethod::Seed, MethodArg::method))
+            Some(args.method.map_or(TangentMethod::Seed, |m| m.0))
         } else {
             None
         },

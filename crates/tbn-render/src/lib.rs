@@ -31,9 +31,9 @@ mod upload;
 pub use camera::{Bounds, Camera, Projection};
 pub use default_scene::default_scene;
 pub use lines::line_vertices;
-pub use options::{LineOptions, RenderOptions, ShadingSpace, UploadOptions, View};
+pub use options::{LineOptions, RenderOptions, ShadingSpace, UnknownView, UploadOptions, View};
 pub use prepare::{
-    Placed, PreparedScene, TextureCache, placed_primitives, prepare, prepare_cached,
+    Placed, PreparedScene, TextureCache, placed_primitives, prepare, prepare_cached, prepare_with,
 };
 pub use renderer::Renderer;
 pub use target::RenderTarget;
@@ -65,4 +65,8 @@ pub enum RenderError {
     /// Tangents could not be generated.
     #[error(transparent)]
     Tangents(#[from] tbn_core::TangentError),
+    /// A primitive's attributes do not fit its tangents (a caller's frames made for
+    /// another primitive).
+    #[error(transparent)]
+    Mesh(#[from] tbn_core::MeshError),
 }

@@ -1,6 +1,7 @@
 //! What to draw and how: the views, the per-render options and the upload options.
 
-use tbn_core::TangentMethod;
+use tbn_core::policy::TangentPolicy;
+use tbn_core::{Primitive, TangentMethod};
 
 /// What to draw.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -63,6 +64,7 @@ impl View {
     }
 
     /// The view of a CLI name.
+    #[must_use]
     pub fn from_name(name: &str) -> Option<View> {
         View::ALL.into_iter().find(|v| v.name() == name)
     }
@@ -77,6 +79,28 @@ impl View {
                 | View::ShadingNormal
                 | View::MethodDiff
         )
+    }
+}
+
+impl std::fmt::Display for View {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A name that is no [`View`]'s.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("unknown view {name:?}; expected one of {}", View::ALL.map(View::name).join(", "))]
+pub struct UnknownView {
+    /// The name given.
+    pub name: String,
+}
+
+impl std::str::FromStr for View {
+    type Err = UnknownView;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        View::from_name(s).ok_or_else(|| UnknownView { name: s.to_owned() })
     }
 }
 
@@ -187,6 +211,24 @@ impl Default for UploadOptions {
             explicit_bitangents: false,
             diff_against: Some(TangentMethod::MikkTSpace),
             two_channel: false,
+        }
+    }
+}
+
+impl UploadOptions {
+    /// The tangent policy these options ask for on `primitive`: `method` everywhere it is
+    /// needed (everywhere with `all_tangents`), else the Auto policy; with `all_tangents`
+    /// and no method, stored tangents where there are some (they are what a frame view
+    /// should show), MikkTSpace elsewhere.
+    #[must_use]
+    pub fn policy(&self, primitive: &Primitive) -> TangentPolicy {
+        match self.method {
+            Some(m) if self.all_tangents => TangentPolicy::Always(m),
+            Some(m) => TangentPolicy::Regenerate(m),
+            None if self.all_tangents && primitive.tangents.is_none() => {
+                TangentPolicy::Always(TangentMethod::MikkTSpace)
+            }
+            None => TangentPolicy::Auto,
         }
     }
 }

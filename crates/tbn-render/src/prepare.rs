@@ -8,8 +8,9 @@ use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
 use glam::{Mat4, Vec2, Vec3, Vec4};
-use tbn_core::policy::{self, Decision, Resolved, TangentPolicy};
-use tbn_core::{Material, Primitive, Sampler, Scene, SourceFormat, TangentMethod, TextureRef};
+use tbn_core::policy::Decision;
+use tbn_core::tangent_stage::{FrameSource, FramesKey, Generate, PrimitiveTangents, Resolved};
+use tbn_core::{Material, Primitive, Sampler, Scene, SourceFormat, TextureRef};
 
 use crate::RenderError;
 use crate::camera::Bounds;
@@ -233,113 +234,45 @@ impl TextureTable<'_> {
     }
 }
 
-/// The vertices a primitive is drawn with: which source vertex each copies (several where
-/// a tangent method split one), the index list over them, and their tangents.
-struct Expanded {
-    source: Vec<u32>,
-    indices: Vec<u32>,
-    tangents: Option<Vec<Vec4>>,
-}
-
-/// Decides (and makes) one primitive's tangents with the policy of `options`.
-fn tangents(
-    scene: &Scene,
-    prim: &Primitive,
-    options: &UploadOptions,
-) -> Result<(Decision, Expanded), RenderError> {
-    let policy = match options.method {
-        Some(m) if options.all_tangents => TangentPolicy::Always(m),
-        Some(m) => TangentPolicy::Regenerate(m),
-        // Stored tangents are what a frame view should show, when there are some.
-        None if options.all_tangents && prim.tangents.is_none() => {
-            TangentPolicy::Always(TangentMethod::MikkTSpace)
-        }
-        None => TangentPolicy::Auto,
-    };
-    let decision = policy::decide(scene, prim, policy);
-    let resolved = match (&decision, options.method) {
-        // The decision names the method by its CLI name, which does not carry
-        // Lengyel's weighting: generate with the method asked for.
-        (Decision::Generate { uv_set, .. }, Some(m)) => Resolved::Generated(tbn_core::generate(
-            prim,
-            &tbn_core::TangentOptions {
-                uv_set: *uv_set,
-                ..tbn_core::TangentOptions::new(m)
-            },
-        )?),
-        _ => policy::resolve(prim, &decision)?,
-    };
-    let identity = || (0..prim.vertex_count() as u32).collect();
-    let expanded = match resolved {
-        Resolved::Generated(f) => Expanded {
-            source: f.source_vertex,
-            indices: f.indices,
-            tangents: Some(f.tangents),
-        },
-        Resolved::Stored(t) => Expanded {
-            source: identity(),
-            indices: prim.indices.clone(),
-            tangents: Some(t),
-        },
-        Resolved::None => Expanded {
-            source: identity(),
-            indices: prim.indices.clone(),
-            tangents: None,
-        },
-    };
-    Ok((decision, expanded))
-}
-
-/// Per output vertex of `expanded`, the largest angle over the corners that use it between
+/// Per output vertex of `resolved`, the largest angle over the corners that use it between
 /// its tangent and `method`'s on the same corner, degrees (180 where the signs differ).
 /// Corner by corner, since `method` may split a vertex where the tangents in use do not.
 fn method_diff(
     prim: &Primitive,
-    expanded: &Expanded,
-    uv_set: usize,
-    method: TangentMethod,
+    resolved: &Resolved,
+    key: FramesKey,
+    frames: &dyn FrameSource,
 ) -> Result<Option<Vec<f32>>, RenderError> {
-    let Some(t) = &expanded.tangents else {
+    let Some(t) = resolved.tangents() else {
         return Ok(None);
     };
-    if prim.uvs(uv_set).is_none() && method.needs_uvs() {
+    if prim.uvs(key.uv_set).is_none() && key.method.needs_uvs() {
         return Ok(None);
     }
-    let other = tbn_core::generate(
-        prim,
-        &tbn_core::TangentOptions {
-            uv_set,
-            ..tbn_core::TangentOptions::new(method)
-        },
-    )?;
+    let other = frames.frames(key, prim)?;
     let mut d = vec![0.0f32; t.len()];
-    for (c, &v) in expanded.indices.iter().enumerate() {
-        let (Some(a), Some(slot)) = (t.get(v as usize), d.get_mut(v as usize)) else {
-            continue;
-        };
-        let b = other.corner(c);
-        let angle = if a.w != b.w {
-            180.0
-        } else {
-            tbn_core::diagnostics::angle_deg(a.truncate(), b.truncate())
-        };
-        *slot = slot.max(angle);
+    for (c, &v) in resolved.indices(prim).iter().enumerate() {
+        if let (Some(&a), Some(slot)) = (t.get(v as usize), d.get_mut(v as usize)) {
+            *slot = slot.max(tbn_core::diagnostics::frame_angle_deg(a, other.corner(c)));
+        }
     }
     Ok(Some(d))
 }
 
-/// The UV set `set` of `prim` for the vertices of `source`, moved to the GPU's origin.
-/// Zeros when the primitive lacks the set (nothing samples it then but the UV view).
-fn gpu_uvs(prim: &Primitive, set: usize, source: &[u32]) -> Vec<Vec2> {
-    match prim.uvs(set) {
+/// The UV set `set` of `prim` for every output vertex of `resolved`, moved to the GPU's
+/// origin. Zeros when the primitive lacks the set (nothing samples it then but the UV
+/// view).
+fn gpu_uvs(prim: &Primitive, set: usize, resolved: &Resolved) -> Result<Vec<Vec2>, RenderError> {
+    Ok(match prim.uvs(set) {
         // wgpu samples v = 0 at the image's top row: glTF UVs (top-left origin) go up as
         // they are, OBJ and generated UVs (bottom-left, v up) as (u, 1 − v).
-        Some(uvs) => source
-            .iter()
-            .map(|&v| prim.uv_convention.to_v_down(uvs[v as usize]))
+        Some(uvs) => resolved
+            .expand(prim, uvs)?
+            .into_iter()
+            .map(|uv| prim.uv_convention.to_v_down(uv))
             .collect(),
-        None => vec![Vec2::ZERO; source.len()],
-    }
+        None => vec![Vec2::ZERO; resolved.expand(prim, &prim.positions)?.len()],
+    })
 }
 
 /// The material uniform of a primitive (the view and the per-render flags are filled in
@@ -397,6 +330,22 @@ pub fn prepare_cached(
     options: &UploadOptions,
     cache: &TextureCache,
 ) -> Result<PreparedScene, RenderError> {
+    prepare_with(scene, options, cache, &Generate)
+}
+
+/// [`prepare_cached`], with every generated tangent frame (the policy's and the
+/// method-diff reference's) taken from `frames`: a
+/// [`FramesCache`](tbn_core::tangent_stage::FramesCache) shared with the rest of an
+/// application runs no method twice.
+///
+/// # Errors
+/// As [`prepare`].
+pub fn prepare_with(
+    scene: &Scene,
+    options: &UploadOptions,
+    cache: &TextureCache,
+    frames: &dyn FrameSource,
+) -> Result<PreparedScene, RenderError> {
     let mut table = TextureTable {
         scene,
         cache,
@@ -412,7 +361,15 @@ pub fn prepare_cached(
         let Some(mp) = place.primitive(scene) else {
             continue;
         };
-        let (decision, p) = prepare_primitive(scene, place, &mp.primitive, options, &mut table)?;
+        let prim = &mp.primitive;
+        let stage = PrimitiveTangents::new(
+            scene,
+            (place.mesh, place.slot),
+            prim,
+            options.policy(prim),
+            frames,
+        )?;
+        let p = prepare_primitive(scene, place, prim, &stage, options, &mut table, frames)?;
         points.extend(
             p.positions
                 .iter()
@@ -428,7 +385,7 @@ pub fn prepare_cached(
                 .fold(max_diff, f32::max);
         }
         primitives.push(p);
-        decisions.push(decision);
+        decisions.push(stage.decision);
     }
     Ok(PreparedScene {
         primitives,
@@ -440,18 +397,21 @@ pub fn prepare_cached(
     })
 }
 
-/// One placed primitive: its tangents, its vertices on the GPU's terms, its textures.
+/// One placed primitive: its vertices on the GPU's terms (split where its tangents split
+/// them), its textures.
 fn prepare_primitive(
     scene: &Scene,
     place: &Placed,
     prim: &Primitive,
+    stage: &PrimitiveTangents,
     options: &UploadOptions,
     table: &mut TextureTable<'_>,
-) -> Result<(Decision, PreparedPrimitive), RenderError> {
+    frames: &dyn FrameSource,
+) -> Result<PreparedPrimitive, RenderError> {
     let material = scene.material_of(prim);
     let normal_texture = material.and_then(|m| m.normal_texture);
     let base_texture = material.and_then(|m| m.base_color_texture);
-    let (decision, expanded) = tangents(scene, prim, options)?;
+    let resolved = &stage.resolved;
     // The tangent UV set follows the normal texture (the policy generates from it); a
     // primitive without one shows its base colour set, or TEXCOORD_0, in the UV view.
     let uv_set = normal_texture
@@ -459,14 +419,15 @@ fn prepare_primitive(
         .or(base_texture.map(|t| t.uv_set()))
         .unwrap_or(0) as usize;
     let base_set = base_texture.map(|t| t.uv_set() as usize);
-    let source = &expanded.source;
-    let uvs = gpu_uvs(prim, uv_set, source);
+    let uvs = gpu_uvs(prim, uv_set, resolved)?;
     let base_uvs = base_set
         .filter(|&s| s != uv_set)
-        .map(|s| gpu_uvs(prim, s, source));
-    let positions: Vec<Vec3> = source.iter().map(|&v| prim.positions[v as usize]).collect();
-    let normals: Vec<Vec3> = source.iter().map(|&v| prim.normals[v as usize]).collect();
-    let bitangents = match (&expanded.tangents, options.explicit_bitangents) {
+        .map(|s| gpu_uvs(prim, s, resolved))
+        .transpose()?;
+    let positions = resolved.expand(prim, &prim.positions)?;
+    let normals = resolved.expand(prim, &prim.normals)?;
+    let tangents = resolved.tangents().map(<[Vec4]>::to_vec);
+    let bitangents = match (&tangents, options.explicit_bitangents) {
         (Some(t), true) => Some(
             t.iter()
                 .zip(&normals)
@@ -477,7 +438,15 @@ fn prepare_primitive(
         _ => None,
     };
     let diff = match options.diff_against {
-        Some(method) => method_diff(prim, &expanded, uv_set, method)?,
+        Some(method) => {
+            let key = FramesKey {
+                mesh: place.mesh,
+                slot: place.slot,
+                method,
+                uv_set,
+            };
+            method_diff(prim, resolved, key, frames)?
+        }
         None => None,
     };
     let base = base_texture
@@ -490,28 +459,28 @@ fn prepare_primitive(
         })
         .transpose()?;
     let double_sided = place.double_sided(scene);
-    let prepared = PreparedPrimitive {
+    Ok(PreparedPrimitive {
         positions,
         normals,
         uvs,
         base_uvs,
-        tangents: expanded.tangents,
+        tangents,
         bitangents,
         diff,
-        indices: expanded.indices,
+        indices: resolved.indices(prim).to_vec(),
         transform: place.transform,
         base_texture: base,
         normal_texture: normal,
         material: material_uniform(material, base.is_some(), double_sided, options.two_channel),
         front_face: place.front_face(),
         single_sided: !double_sided,
-    };
-    Ok((decision, prepared))
+    })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use tbn_core::TangentMethod;
 
     #[test]
     fn prepared_scene_is_send() {

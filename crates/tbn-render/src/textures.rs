@@ -9,6 +9,7 @@
 
 use glam::Vec3;
 use image::{DynamicImage, GenericImageView};
+use tbn_core::texel::DecodedTexel;
 
 /// The pixel data of one texture with its mip chain, ready for upload.
 #[derive(Clone, Debug, PartialEq)]
@@ -70,15 +71,10 @@ pub fn base_color(img: &DynamicImage) -> TextureData {
     }
 }
 
-/// Decodes a texel's rgb from [0, 1] to a vector in [−1, 1]³; a two-channel texel's z is
-/// rebuilt from x and y as the shader does.
+/// Decodes a texel's rgb (in [0, 1]) as the shader reads it.
 fn decode(rgb: [f32; 3], two_channel: bool) -> Vec3 {
-    let v = Vec3::new(rgb[0], rgb[1], rgb[2]) * 2.0 - Vec3::ONE;
-    if two_channel {
-        v.with_z((1.0 - v.x * v.x - v.y * v.y).max(0.0).sqrt())
-    } else {
-        v
-    }
+    let t = DecodedTexel::from_unorm(rgb);
+    if two_channel { t.two_channel() } else { t }.vector()
 }
 
 /// A normal texture: linear, with renormalised vector mips. Alpha is kept as 1.

@@ -22,7 +22,7 @@ mod vector;
 
 use glam::{Vec2, Vec3, Vec4};
 
-use crate::error::TangentError;
+use crate::error::{MeshError, TangentError};
 use crate::mesh::Primitive;
 
 /// How Lengyel's method weights each face's contribution at a vertex.
@@ -52,9 +52,11 @@ pub enum Precision {
 }
 
 /// A tangent-frame generator.
+///
+/// Its name (`Display`, [`FromStr`](std::str::FromStr), serde) is the one the command
+/// line, JSON reports and settings use, the weighting included for Lengyel
+/// (`lengyel-angle`); [`TangentMethod::ALL`] lists every method once.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize))]
-#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum TangentMethod {
     /// The assignment's method, kept faithful: see [`seed`].
     Seed,
@@ -69,18 +71,57 @@ pub enum TangentMethod {
 }
 
 impl TangentMethod {
-    /// The name used on the command line and in JSON.
+    /// Every method, each Lengyel weighting apart, in the order tools list them.
+    pub const ALL: [TangentMethod; 7] = [
+        TangentMethod::Seed,
+        TangentMethod::Lengyel(FaceWeighting::Uniform),
+        TangentMethod::Lengyel(FaceWeighting::Area),
+        TangentMethod::Lengyel(FaceWeighting::Angle),
+        TangentMethod::MikkTSpace,
+        TangentMethod::MikkTSpaceReference,
+        TangentMethod::Basis,
+    ];
+
+    /// The name used on the command line, in JSON and in settings.
+    #[must_use]
     pub fn name(self) -> &'static str {
         match self {
             TangentMethod::Seed => "seed",
-            TangentMethod::Lengyel(_) => "lengyel",
+            TangentMethod::Lengyel(FaceWeighting::Uniform) => "lengyel-uniform",
+            TangentMethod::Lengyel(FaceWeighting::Area) => "lengyel-area",
+            TangentMethod::Lengyel(FaceWeighting::Angle) => "lengyel-angle",
             TangentMethod::MikkTSpace => "mikktspace",
             TangentMethod::MikkTSpaceReference => "mikktspace-reference",
             TangentMethod::Basis => "basis",
         }
     }
 
+    /// One line on what the method is, for help texts.
+    #[must_use]
+    pub fn about(self) -> &'static str {
+        match self {
+            TangentMethod::Seed => {
+                "the assignment's method (B' = T' x N: w = -1 everywhere, no handedness)"
+            }
+            TangentMethod::Lengyel(FaceWeighting::Uniform) => {
+                "Lengyel's accumulation with handedness, every face counted alike"
+            }
+            TangentMethod::Lengyel(FaceWeighting::Area) => {
+                "Lengyel's accumulation with handedness, faces weighted by area"
+            }
+            TangentMethod::Lengyel(FaceWeighting::Angle) => {
+                "Lengyel's accumulation with handedness, faces weighted by corner angle"
+            }
+            TangentMethod::MikkTSpace => "our MikkTSpace implementation",
+            TangentMethod::MikkTSpaceReference => {
+                "bevy_mikktspace, byte-exact with the C reference"
+            }
+            TangentMethod::Basis => "a frame from the normal alone (Duff et al. 2017)",
+        }
+    }
+
     /// Whether the method reads a UV set.
+    #[must_use]
     pub fn needs_uvs(self) -> bool {
         !matches!(self, TangentMethod::Basis)
     }
@@ -88,10 +129,46 @@ impl TangentMethod {
 
 impl std::fmt::Display for TangentMethod {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            TangentMethod::Lengyel(w) => write!(f, "lengyel ({w:?} weighting)"),
-            other => f.write_str(other.name()),
+        f.write_str(self.name())
+    }
+}
+
+/// A name that is no [`TangentMethod`]'s.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("unknown tangent method {name:?}; expected one of {}", TangentMethod::ALL.map(TangentMethod::name).join(", "))]
+pub struct UnknownMethod {
+    /// The name given.
+    pub name: String,
+}
+
+impl std::str::FromStr for TangentMethod {
+    type Err = UnknownMethod;
+
+    /// Parses [`TangentMethod::name`]; `lengyel` alone is the angle weighting, as tbn
+    /// named it before the weightings had names of their own.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        if s == "lengyel" {
+            return Ok(TangentMethod::Lengyel(FaceWeighting::Angle));
         }
+        TangentMethod::ALL
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| UnknownMethod { name: s.to_owned() })
+    }
+}
+
+#[cfg(feature = "serde")]
+impl serde::Serialize for TangentMethod {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
+}
+
+#[cfg(feature = "serde")]
+impl<'de> serde::Deserialize<'de> for TangentMethod {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let name = <std::borrow::Cow<'de, str>>::deserialize(d)?;
+        name.parse().map_err(serde::de::Error::custom)
     }
 }
 
@@ -168,18 +245,41 @@ pub struct TangentFrames {
 
 impl TangentFrames {
     /// One frame per original vertex: its first corner's frame.
+    #[must_use]
     pub fn per_original_vertex(&self) -> &[Vec4] {
         &self.tangents[..self.vertex_count]
     }
 
     /// The frame of corner `c` (position `c` in the index list).
+    #[must_use]
     pub fn corner(&self, c: usize) -> Vec4 {
         self.tangents[self.indices[c] as usize]
     }
 
     /// Number of vertex copies added.
+    #[must_use]
     pub fn copies(&self) -> usize {
         self.tangents.len() - self.vertex_count
+    }
+
+    /// `attribute` (one value per original vertex: a position, a UV, a colour) for every
+    /// output vertex, so that it can be drawn with [`TangentFrames::indices`].
+    ///
+    /// # Errors
+    /// [`MeshError::AttributeCount`] when `attribute` has not `vertex_count` values.
+    pub fn expand<T: Copy>(&self, attribute: &[T]) -> Result<Vec<T>, MeshError> {
+        if attribute.len() != self.vertex_count {
+            return Err(MeshError::AttributeCount {
+                attribute: "expanded attribute".into(),
+                count: attribute.len(),
+                expected: self.vertex_count,
+            });
+        }
+        Ok(self
+            .source_vertex
+            .iter()
+            .map(|&v| attribute[v as usize])
+            .collect())
     }
 }
 
@@ -438,5 +538,30 @@ pub(crate) fn frames_from(
         vertex_count,
         split_vertices,
         report,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_method_parses_back_from_its_name() {
+        for m in TangentMethod::ALL {
+            assert_eq!(m.name().parse::<TangentMethod>(), Ok(m));
+            assert_eq!(m.to_string(), m.name());
+            assert!(!m.about().is_empty());
+        }
+        // The names are distinct.
+        let mut names = TangentMethod::ALL.map(TangentMethod::name).to_vec();
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), TangentMethod::ALL.len());
+        assert_eq!(
+            "lengyel".parse::<TangentMethod>(),
+            Ok(TangentMethod::Lengyel(FaceWeighting::Angle))
+        );
+        let e = "mikkt".parse::<TangentMethod>().unwrap_err();
+        assert!(e.to_string().contains("lengyel-area"), "{e}");
     }
 }

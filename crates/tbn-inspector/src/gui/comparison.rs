@@ -4,31 +4,13 @@
 //! angles per vertex in 3D.
 
 use eframe::egui;
-use tbn_core::diagnostics::{AngleStats, angle_deg};
+use tbn_core::diagnostics::{AngleStats, frame_angle_deg};
+use tbn_core::policy::TangentPolicy;
+use tbn_core::tangent_stage::{FrameSource, FramesKey, PrimitiveTangents};
 use tbn_core::{Scene, TangentMethod};
 
 use super::Inspector;
-use super::jobs::{Job, Poll};
-
-/// The methods offered, with the names the UI and the settings use.
-pub(crate) const METHODS: [(TangentMethod, &str); 7] = [
-    (TangentMethod::MikkTSpace, "mikktspace"),
-    (TangentMethod::MikkTSpaceReference, "mikktspace-reference"),
-    (TangentMethod::Seed, "seed"),
-    (
-        TangentMethod::Lengyel(tbn_core::FaceWeighting::Uniform),
-        "lengyel uniform",
-    ),
-    (
-        TangentMethod::Lengyel(tbn_core::FaceWeighting::Area),
-        "lengyel area",
-    ),
-    (
-        TangentMethod::Lengyel(tbn_core::FaceWeighting::Angle),
-        "lengyel angle",
-    ),
-    (TangentMethod::Basis, "basis"),
-];
+use super::jobs::Outcome;
 
 /// The name of A's "as loaded" choice.
 const AS_LOADED: &str = "as loaded (stored or policy)";
@@ -38,15 +20,7 @@ pub(crate) const BINS: [f32; 6] = [0.01, 0.1, 1.0, 5.0, 30.0, 180.0];
 
 /// A method's name; `None` is "as loaded".
 pub(crate) fn method_name(m: Option<TangentMethod>) -> &'static str {
-    match m {
-        None => AS_LOADED,
-        Some(m) => METHODS.iter().find(|x| x.0 == m).map_or("?", |x| x.1),
-    }
-}
-
-/// The method of a name from [`method_name`]; `None` for "as loaded" and unknown names.
-pub(crate) fn method_from_name(name: &str) -> Option<TangentMethod> {
-    METHODS.iter().find(|x| x.1 == name).map(|x| x.0)
+    m.map_or(AS_LOADED, TangentMethod::name)
 }
 
 /// One primitive's comparison.
@@ -59,62 +33,56 @@ pub(crate) struct ComparisonRow {
     pub(crate) histogram: [usize; 6],
 }
 
-/// What a comparison was made for: (scene generation, A, B).
-pub(crate) type ComparisonKey = (u64, Option<TangentMethod>, TangentMethod);
+/// What a comparison was made for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct ComparisonKey {
+    pub(crate) generation: u64,
+    /// A: a method, or the tangents as loaded.
+    pub(crate) a: Option<TangentMethod>,
+    /// The reference.
+    pub(crate) b: TangentMethod,
+}
 
-/// Per-corner angles between A and B on every primitive that has UVs. A primitive where
-/// either method fails is left out.
+/// Per-corner angles between A and B on every primitive that has UVs, the frames taken
+/// from `frames`. A primitive where either method fails is left out.
 pub(crate) fn compare(
     scene: &Scene,
+    frames: &dyn FrameSource,
     a: Option<TangentMethod>,
     b: TangentMethod,
 ) -> Vec<ComparisonRow> {
     let mut out = Vec::new();
-    for (m, p) in scene.primitives() {
+    for (mesh, slot, p) in scene.slots() {
         let prim = &p.primitive;
         if prim.uv_sets.is_empty() {
             continue;
         }
         // The UV set the normal texture samples with, as the policy and the renderer use.
-        let uv_set = scene
-            .material_of(prim)
-            .and_then(|m| m.normal_texture)
-            .map_or(0, |n| n.texture.uv_set() as usize);
-        let options = |method| tbn_core::TangentOptions {
+        let uv_set = tbn_core::diagnostics::examined_uv_set(scene, prim);
+        let key = |method| FramesKey {
+            mesh,
+            slot,
+            method,
             uv_set,
-            ..tbn_core::TangentOptions::new(method)
         };
-        let a_frames: Option<Vec<glam::Vec4>> = match a {
-            None => {
-                let d =
-                    tbn_core::policy::decide(scene, prim, tbn_core::policy::TangentPolicy::Auto);
-                match tbn_core::policy::resolve(prim, &d) {
-                    Ok(tbn_core::policy::Resolved::Stored(t)) => {
-                        Some(prim.indices.iter().map(|&i| t[i as usize]).collect())
-                    }
-                    Ok(tbn_core::policy::Resolved::Generated(f)) => {
-                        Some((0..prim.indices.len()).map(|c| f.corner(c)).collect())
-                    }
-                    _ => None,
-                }
-            }
-            Some(method) => tbn_core::generate(prim, &options(method))
-                .ok()
-                .map(|f| (0..prim.indices.len()).map(|c| f.corner(c)).collect()),
-        };
-        let Some(a) = a_frames else { continue };
-        let Ok(bf) = tbn_core::generate(prim, &options(b)) else {
+        // A: the method asked for, or the tangents as the Auto policy resolves them.
+        let policy = a.map_or(TangentPolicy::Auto, TangentPolicy::Always);
+        let Ok(a_stage) = PrimitiveTangents::new(scene, (mesh, slot), prim, policy, frames) else {
             continue;
         };
-        let stats = AngleStats::per_corner(a.len(), |c| a[c], |c| bf.corner(c));
+        let a_frames: Vec<glam::Vec4> = (0..prim.indices.len())
+            .map_while(|c| a_stage.resolved.corner(prim, c))
+            .collect();
+        if a_frames.len() != prim.indices.len() {
+            continue;
+        }
+        let Ok(bf) = frames.frames(key(b), prim) else {
+            continue;
+        };
+        let stats = AngleStats::per_corner(a_frames.len(), |c| a_frames[c], |c| bf.corner(c));
         let mut histogram = [0usize; 6];
-        for (c, t) in a.iter().enumerate() {
-            let bt = bf.corner(c);
-            let deg = if t.w.signum() != bt.w.signum() {
-                180.0
-            } else {
-                angle_deg(t.truncate(), bt.truncate())
-            };
+        for (c, &t) in a_frames.iter().enumerate() {
+            let deg = frame_angle_deg(t, bf.corner(c));
             let k = BINS
                 .iter()
                 .position(|&edge| deg < edge)
@@ -122,7 +90,7 @@ pub(crate) fn compare(
             histogram[k] += 1;
         }
         out.push(ComparisonRow {
-            label: format!("mesh {m} primitive {}", p.index),
+            label: format!("mesh {mesh} primitive {}", p.index),
             stats,
             histogram,
         });
@@ -133,32 +101,35 @@ pub(crate) fn compare(
 impl Inspector {
     /// The comparison's key for the current state.
     pub(crate) fn comparison_key(&self) -> ComparisonKey {
-        (self.generation, self.settings.cmp_a, self.settings.cmp_b)
+        ComparisonKey {
+            generation: self.generation,
+            a: self.settings.cmp_a,
+            b: self.settings.cmp_b,
+        }
     }
 
     /// Starts the comparison for the current state unless it is there or running, and
     /// takes a finished one.
     pub(crate) fn update_comparison(&mut self, ctx: &egui::Context) {
-        let key = self.comparison_key();
-        if let Some((k, polled)) = self.cmp_job.as_ref().map(|(k, job)| (*k, job.poll())) {
-            match polled {
-                Poll::Pending => return,
-                Poll::Done(rows) => {
-                    self.cmp_result = Some((k, rows));
-                    self.cmp_job = None;
-                }
-                Poll::Lost => {
-                    self.error = Some("the method comparison failed".to_owned());
-                    self.cmp_result = Some((k, Vec::new()));
-                    self.cmp_job = None;
-                }
+        match self.cmp_job.poll() {
+            Outcome::Nothing => {}
+            Outcome::Done(k, rows) => self.cmp_result = Some((k, rows)),
+            Outcome::Lost(k) => {
+                self.error = Some("the method comparison failed".to_owned());
+                self.cmp_result = Some((k, Vec::new()));
             }
         }
+        let key = self.comparison_key();
         if self.cmp_result.as_ref().is_none_or(|(k, _)| *k != key) {
-            let scene = self.scene.clone();
-            let (_, a, b) = key;
-            let what = format!("comparing {} with {}", method_name(a), method_name(Some(b)));
-            self.cmp_job = Some((key, Job::spawn(what, ctx, move || compare(&scene, a, b))));
+            let (scene, frames) = (self.scene.clone(), self.frames.clone());
+            let what = format!(
+                "comparing {} with {}",
+                method_name(key.a),
+                method_name(Some(key.b))
+            );
+            self.cmp_job.want(key, what, ctx, move || {
+                compare(&scene, &*frames, key.a, key.b)
+            });
         }
     }
 
@@ -169,23 +140,25 @@ impl Inspector {
             .selected_text(method_name(s.cmp_a))
             .show_ui(ui, |ui| {
                 ui.selectable_value(&mut s.cmp_a, None, method_name(None));
-                for (m, name) in METHODS {
-                    ui.selectable_value(&mut s.cmp_a, Some(m), name);
+                for m in TangentMethod::ALL {
+                    ui.selectable_value(&mut s.cmp_a, Some(m), m.name())
+                        .on_hover_text(m.about());
                 }
             });
         egui::ComboBox::from_label("B (reference)")
             .selected_text(method_name(Some(s.cmp_b)))
             .show_ui(ui, |ui| {
-                for (m, name) in METHODS {
-                    ui.selectable_value(&mut s.cmp_b, m, name);
+                for m in TangentMethod::ALL {
+                    ui.selectable_value(&mut s.cmp_b, m, m.name())
+                        .on_hover_text(m.about());
                 }
             });
         ui.label("The method-diff view shows the angle per vertex in 3D (A drawn, against B).");
         self.update_comparison(ui.ctx());
-        if let Some((_, job)) = &self.cmp_job {
+        if let Some(label) = self.cmp_job.label() {
             ui.horizontal(|ui| {
                 ui.spinner();
-                ui.label(job.label());
+                ui.label(label);
             });
         }
         let Some((key, rows)) = &self.cmp_result else {
@@ -244,14 +217,7 @@ fn histogram(ui: &mut egui::Ui, hist: &[usize; 6]) {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn names_round_trip() {
-        for (m, name) in METHODS {
-            assert_eq!(method_from_name(method_name(Some(m))), Some(m), "{name}");
-        }
-        assert_eq!(method_from_name(method_name(None)), None);
-    }
+    use tbn_core::tangent_stage::Generate;
 
     #[test]
     fn both_sides_use_the_normal_textures_uv_set() {
@@ -286,7 +252,7 @@ mod tests {
         });
         // "As loaded" generates MikkTSpace from set 1; B must read set 1 too.
         for a in [None, Some(TangentMethod::MikkTSpace)] {
-            let rows = compare(&scene, a, TangentMethod::MikkTSpace);
+            let rows = compare(&scene, &Generate, a, TangentMethod::MikkTSpace);
             assert_eq!(rows.len(), 1);
             assert_eq!(rows[0].stats.w_mismatches, 0, "{a:?}");
             assert_eq!(rows[0].stats.max_deg, 0.0, "{a:?}");
@@ -296,11 +262,15 @@ mod tests {
     #[test]
     fn a_method_against_itself_is_exact_and_seed_is_not() {
         let scene = tbn_render::default_scene();
+        let cache = tbn_core::tangent_stage::FramesCache::new();
         let same = compare(
             &scene,
+            &cache,
             Some(TangentMethod::MikkTSpace),
             TangentMethod::MikkTSpace,
         );
+        // A and B are the same frames, computed once per primitive.
+        assert_eq!(cache.len(), 2);
         assert_eq!(same.len(), 2);
         for row in &same {
             assert_eq!(row.stats.max_deg, 0.0, "{}", row.label);
@@ -309,7 +279,12 @@ mod tests {
         }
         // The seed's w is −1 everywhere: on the torus (positive UV orientation) every corner
         // mismatches MikkTSpace's w = +1 and lands in the 180° bin.
-        let seed = compare(&scene, Some(TangentMethod::Seed), TangentMethod::MikkTSpace);
+        let seed = compare(
+            &scene,
+            &cache,
+            Some(TangentMethod::Seed),
+            TangentMethod::MikkTSpace,
+        );
         let mismatched: usize = seed.iter().map(|r| r.stats.w_mismatches).sum();
         assert!(mismatched > 0);
         assert!(seed.iter().all(|r| r.histogram[5] == r.stats.w_mismatches));

@@ -10,9 +10,8 @@ use tbn_render::Bounds;
 
 use super::Inspector;
 
-/// Findings whose elements are vertices; all others list triangles.
-const VERTEX_FINDINGS: [&str; 1] = ["invalid-stored-tangents"];
-/// At most this many triangles are outlined for a vertex finding.
+/// At most this many triangles are outlined for a finding (a vertex finding names every
+/// triangle around its vertices).
 const MAX_OUTLINED: usize = 64;
 
 impl Inspector {
@@ -36,18 +35,7 @@ impl Inspector {
                 continue;
             }
             let prim = &mp.primitive;
-            let tris: Vec<usize> = if VERTEX_FINDINGS.contains(&f.code) {
-                prim.indices
-                    .chunks_exact(3)
-                    .enumerate()
-                    .filter(|(_, t)| t.iter().any(|v| f.elements.contains(v)))
-                    .map(|(t, _)| t)
-                    .take(MAX_OUTLINED)
-                    .collect()
-            } else {
-                f.elements.iter().map(|&t| t as usize).collect()
-            };
-            for t in tris {
+            for t in f.elements.triangles(prim).into_iter().take(MAX_OUTLINED) {
                 let Some(i) = prim.indices.get(3 * t..3 * t + 3) else {
                     continue;
                 };
@@ -118,7 +106,7 @@ impl Inspector {
                     ui.colored_label(colour, format!("{}: {}", f.code, f.message));
                     if !f.elements.is_empty()
                         && ui
-                            .button(format!("Frame {}", f.elements.len()))
+                            .button(format!("Frame {}", f.elements.indices().len()))
                             .on_hover_text("Orbit around the listed elements and outline them")
                             .clicked()
                     {

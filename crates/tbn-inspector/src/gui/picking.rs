@@ -6,7 +6,9 @@
 
 use glam::{Vec3, Vec4};
 use tbn_core::Scene;
-use tbn_core::diagnostics::PrimitiveDiagnostics;
+use tbn_core::diagnostics::{PrimitiveDiagnostics, examined_uv_set};
+use tbn_core::tangent_stage::{FrameSource, FramesKey};
+use tbn_core::{TangentFrames, TangentMethod};
 
 /// The panel's text, line by line; `true` marks a warning.
 pub(crate) type PanelLines = Vec<(String, bool)>;
@@ -28,6 +30,27 @@ pub(crate) struct Pick {
     pub(crate) corners: [Vec3; 3],
     /// The panel's text (filled in by [`describe`]).
     pub(crate) lines: PanelLines,
+}
+
+/// Which vertex of which triangle a pick is: what its panel lines are computed for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct PickId {
+    pub(crate) mesh: usize,
+    pub(crate) slot: usize,
+    pub(crate) triangle: usize,
+    pub(crate) vertex: u32,
+}
+
+impl Pick {
+    /// What the pick names.
+    pub(crate) fn id(&self) -> PickId {
+        PickId {
+            mesh: self.mesh,
+            slot: self.slot,
+            triangle: self.triangle,
+            vertex: self.vertex,
+        }
+    }
 }
 
 /// Möller–Trumbore: distance along the ray to the triangle, if it is hit in front.
@@ -115,11 +138,12 @@ fn f3(x: Vec3) -> String {
     format!("({:.4}, {:.4}, {:.4})", x.x, x.y, x.z)
 }
 
-/// The panel's lines for a pick. Runs MikkTSpace (the reference) on the whole primitive,
-/// so the inspector calls it on a worker thread.
+/// The panel's lines for a pick. MikkTSpace's frames come from `frames` (computed there
+/// if they are not kept yet), so the inspector calls it on a worker thread.
 pub(crate) fn describe(
     scene: &Scene,
     diagnostics: &[PrimitiveDiagnostics],
+    frames: &dyn FrameSource,
     pick: &Pick,
 ) -> PanelLines {
     let mut out = Vec::new();
@@ -146,10 +170,7 @@ pub(crate) fn describe(
     if let Some(n) = prim.normals.get(v) {
         line(format!("normal {}", f3(*n)), false);
     }
-    let uv_set = scene
-        .material_of(prim)
-        .and_then(|m| m.normal_texture)
-        .map_or(0, |n| n.texture.uv_set() as usize);
+    let uv_set = examined_uv_set(scene, prim);
     if let Some(uv) = prim.uvs(uv_set).and_then(|u| u.get(v)) {
         line(format!("uv{uv_set} ({:.4}, {:.4})", uv.x, uv.y), false);
     } else {
@@ -165,100 +186,124 @@ pub(crate) fn describe(
         // glTF: bitangent = cross(N, T.xyz) * w.
         line(format!("stored B {}", f3(b)), false);
     }
-    let options = tbn_core::TangentOptions {
+    let key = FramesKey {
+        mesh: pick.mesh,
+        slot: pick.slot,
+        method: TangentMethod::MikkTSpace,
         uv_set,
-        ..tbn_core::TangentOptions::new(tbn_core::TangentMethod::MikkTSpaceReference)
     };
-    match tbn_core::generate(prim, &options) {
-        Ok(f) => {
-            let corners: Vec<Vec4> = prim
-                .indices
-                .iter()
-                .enumerate()
-                .filter(|&(_, &i)| i as usize == v)
-                .map(|(c, _)| f.corner(c))
-                .collect();
-            let t = f.per_original_vertex()[v];
-            let b = prim.normals[v].cross(t.truncate()) * t.w;
-            line(
-                format!("MikkTSpace T {} w {:+}", f3(t.truncate()), t.w),
-                false,
-            );
-            line(format!("MikkTSpace B {}", f3(b)), false);
-            let mut distinct: Vec<[u32; 4]> = corners
-                .iter()
-                .map(|c| c.to_array().map(f32::to_bits))
-                .collect();
-            distinct.sort_unstable();
-            distinct.dedup();
-            let split = distinct.len() > 1;
-            line(
-                format!(
-                    "{} corners, {} distinct frames{}",
-                    corners.len(),
-                    distinct.len(),
-                    if split {
-                        ": the corners disagree, the vertex is split"
-                    } else {
-                        ""
-                    }
-                ),
-                split,
-            );
-            if let Some(s) = stored {
-                let a = tbn_core::diagnostics::angle_deg(s.truncate(), t.truncate());
-                let agrees = s.w == t.w;
-                line(
-                    format!(
-                        "stored vs MikkTSpace: {a:.4}°, w {}",
-                        if agrees { "agrees" } else { "DIFFERS" }
-                    ),
-                    !agrees || a > 1.0,
-                );
-            }
-        }
+    match frames.frames(key, prim) {
+        Ok(f) => frame_lines(prim, &f, v, stored, &mut line),
         Err(e) => line(format!("no MikkTSpace frame: {e}"), true),
     }
     if let Some(d) = diagnostics
         .iter()
         .find(|d| d.mesh == pick.mesh && d.primitive == mp.index)
     {
-        let idx = &prim.indices;
-        let on_seam = d.seam_edges.iter().any(|&(t, k)| {
-            let a = idx.get(3 * t as usize + k as usize);
-            let b = idx.get(3 * t as usize + (k as usize + 1) % 3);
-            a == Some(&pick.vertex) || b == Some(&pick.vertex)
-        });
-        line(
-            if on_seam {
-                "on a UV seam".to_owned()
-            } else {
-                "not on a UV seam".to_owned()
-            },
-            false,
-        );
-        if let Some(&island) = d.triangle_island.get(pick.triangle) {
-            let mirrored = d
-                .island_mirrored
-                .get(island as usize)
-                .copied()
-                .unwrap_or(false);
-            let size = d.triangle_island.iter().filter(|&&i| i == island).count();
-            line(
-                format!(
-                    "UV island {island} of {} ({size} triangles){}",
-                    d.islands.count,
-                    if mirrored {
-                        ", mirrored (w = −1)"
-                    } else {
-                        ""
-                    }
-                ),
-                false,
-            );
-        }
+        layout_lines(prim, d, pick, &mut line);
     }
     out
+}
+
+/// MikkTSpace's frame of vertex `v`, how many distinct frames its corners have, and the
+/// stored tangent's difference from it.
+fn frame_lines(
+    prim: &tbn_core::Primitive,
+    f: &TangentFrames,
+    v: usize,
+    stored: Option<Vec4>,
+    line: &mut impl FnMut(String, bool),
+) {
+    let corners: Vec<Vec4> = prim
+        .indices
+        .iter()
+        .enumerate()
+        .filter(|&(_, &i)| i as usize == v)
+        .map(|(c, _)| f.corner(c))
+        .collect();
+    let Some(&t) = f.per_original_vertex().get(v) else {
+        return;
+    };
+    let b = prim.normals[v].cross(t.truncate()) * t.w;
+    line(
+        format!("MikkTSpace T {} w {:+}", f3(t.truncate()), t.w),
+        false,
+    );
+    line(format!("MikkTSpace B {}", f3(b)), false);
+    let mut distinct: Vec<[u32; 4]> = corners
+        .iter()
+        .map(|c| c.to_array().map(f32::to_bits))
+        .collect();
+    distinct.sort_unstable();
+    distinct.dedup();
+    let split = distinct.len() > 1;
+    line(
+        format!(
+            "{} corners, {} distinct frames{}",
+            corners.len(),
+            distinct.len(),
+            if split {
+                ": the corners disagree, the vertex is split"
+            } else {
+                ""
+            }
+        ),
+        split,
+    );
+    if let Some(s) = stored {
+        let a = tbn_core::diagnostics::angle_deg(s.truncate(), t.truncate());
+        let agrees = s.w == t.w;
+        line(
+            format!(
+                "stored vs MikkTSpace: {a:.4}°, w {}",
+                if agrees { "agrees" } else { "DIFFERS" }
+            ),
+            !agrees || a > 1.0,
+        );
+    }
+}
+
+/// Whether the picked vertex is on a UV seam, and its island.
+fn layout_lines(
+    prim: &tbn_core::Primitive,
+    d: &PrimitiveDiagnostics,
+    pick: &Pick,
+    line: &mut impl FnMut(String, bool),
+) {
+    let idx = &prim.indices;
+    let on_seam = d.seam_edges.iter().any(|&(t, k)| {
+        let a = idx.get(3 * t as usize + k as usize);
+        let b = idx.get(3 * t as usize + (k as usize + 1) % 3);
+        a == Some(&pick.vertex) || b == Some(&pick.vertex)
+    });
+    line(
+        if on_seam {
+            "on a UV seam".to_owned()
+        } else {
+            "not on a UV seam".to_owned()
+        },
+        false,
+    );
+    if let Some(&island) = d.triangle_island.get(pick.triangle) {
+        let mirrored = d
+            .island_mirrored
+            .get(island as usize)
+            .copied()
+            .unwrap_or(false);
+        let size = d.triangle_island.iter().filter(|&&i| i == island).count();
+        line(
+            format!(
+                "UV island {island} of {} ({size} triangles){}",
+                d.islands.count,
+                if mirrored {
+                    ", mirrored (w = −1)"
+                } else {
+                    ""
+                }
+            ),
+            false,
+        );
+    }
 }
 
 #[cfg(test)]
@@ -320,7 +365,12 @@ mod tests {
         let n = (p[1] - p[0]).cross(p[2] - p[0]).normalize();
         let origin = (p[0] + p[1] + p[2]) / 3.0 + n * 100.0;
         let mut pick = pick_at(&scene, origin, -n, true).expect("hits");
-        pick.lines = describe(&scene, &diagnostics, &pick);
+        pick.lines = describe(
+            &scene,
+            &diagnostics,
+            &tbn_core::tangent_stage::Generate,
+            &pick,
+        );
         // The picked corner is a vertex of the picked triangle, nearest the ray.
         let prim = &scene.meshes[pick.mesh].primitives[pick.slot].primitive;
         let tri = &prim.indices[3 * pick.triangle..3 * pick.triangle + 3];

@@ -9,8 +9,6 @@ use serde::{Deserialize, Serialize};
 use tbn_core::TangentMethod;
 use tbn_render::{LineOptions, View};
 
-use super::comparison::{method_from_name, method_name};
-
 /// How many recent files are remembered.
 pub const RECENT: usize = 10;
 
@@ -123,6 +121,8 @@ impl Settings {
     }
 }
 
+/// Views and methods are stored by their names ([`View::name`], [`TangentMethod::name`]);
+/// a name from another version that no longer parses falls back to the default.
 mod view_by_name {
     use serde::{Deserialize, Deserializer, Serializer};
     use tbn_render::View;
@@ -133,38 +133,36 @@ mod view_by_name {
 
     pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<View, D::Error> {
         let name = String::deserialize(d)?;
-        // An unknown view (from another version) falls back to the lit view.
-        Ok(View::from_name(&name).unwrap_or(View::Lit))
+        Ok(name.parse().unwrap_or(View::Lit))
     }
 }
 
 mod method_by_name {
-    use super::{method_from_name, method_name};
     use serde::{Deserialize, Deserializer, Serializer};
     use tbn_core::TangentMethod;
 
     pub fn serialize<S: Serializer>(m: &TangentMethod, s: S) -> Result<S::Ok, S::Error> {
-        s.serialize_str(method_name(Some(*m)))
+        s.serialize_str(m.name())
     }
 
     pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<TangentMethod, D::Error> {
         let name = String::deserialize(d)?;
-        Ok(method_from_name(&name).unwrap_or(TangentMethod::MikkTSpace))
+        Ok(name.parse().unwrap_or(TangentMethod::MikkTSpace))
     }
 }
 
+/// `None` (the tangents as loaded) is stored as the empty name.
 mod optional_method_by_name {
-    use super::{method_from_name, method_name};
     use serde::{Deserialize, Deserializer, Serializer};
     use tbn_core::TangentMethod;
 
     pub fn serialize<S: Serializer>(m: &Option<TangentMethod>, s: S) -> Result<S::Ok, S::Error> {
-        s.serialize_str(method_name(*m))
+        s.serialize_str(m.map_or("", TangentMethod::name))
     }
 
     pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<TangentMethod>, D::Error> {
         let name = String::deserialize(d)?;
-        Ok(method_from_name(&name))
+        Ok(name.parse().ok())
     }
 }
 

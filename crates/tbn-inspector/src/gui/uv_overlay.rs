@@ -1,11 +1,18 @@
-//! The UV layout of a large primitive, rasterised once into an image that the texture
-//! panel draws over the texture (tens of thousands of triangles are too many to tessellate
-//! as egui lines every frame). Edges are drawn with a DDA, one pixel wide, in the panel's
-//! colours; seams two pixels wide on top. Zoomed in, the panel draws the visible
-//! triangles as vectors instead.
+//! The UV layout drawn over the texture panel's image: every triangle in the colour of its
+//! orientation and range, UV seams, the picked triangle and its island, and the tiles of a
+//! normal map that read green-down.
+//!
+//! A large layout is rasterised once into an image (tens of thousands of triangles are too
+//! many to tessellate as egui lines every frame): edges with a DDA, one pixel wide, seams
+//! two pixels wide on top. Zoomed in, the visible triangles are drawn as vectors instead.
 
+use eframe::egui;
 use glam::Vec2;
-use tbn_core::{Primitive, UvConvention};
+use tbn_core::diagnostics::PrimitiveDiagnostics;
+use tbn_core::normal_map_convention::{GreenGuess, NormalMapHints, TILE};
+use tbn_core::{Material, Primitive, Scene, UvConvention};
+
+use super::picking::Pick;
 
 /// An RGBA colour, unpremultiplied.
 pub(crate) type Rgba = [u8; 4];
@@ -138,6 +145,227 @@ fn clip(a: Vec2, b: Vec2, size: Vec2) -> Option<(Vec2, Vec2)> {
         }
     }
     (t0 <= t1).then(|| (a + d * t0, a + d * t1))
+}
+
+/// What the panel's legend says of the colours.
+pub(crate) const LEGEND: &str = "UVs: grey = normal, red = mirrored (w = −1), yellow = zero area, \
+     orange = outside [0, 1], green = UV seam, cyan = picked triangle and its island, \
+     magenta = tiles that read green-down.";
+
+/// Above this many triangles the zoomed-out layout is rasterised once ([`raster`]).
+const VECTOR_TRIANGLES: usize = 20_000;
+/// Zoomed in to at least this many points per texel, the visible triangles are drawn as
+/// lines again (few are visible then).
+const VECTOR_TEXEL_POINTS: f32 = 3.0;
+/// At most this many triangles of the picked island are filled.
+const MAX_FILLED: usize = 20_000;
+/// The side of the rasterised layout, pixels.
+const RASTER_SIDE: usize = 2048;
+
+const PICK: egui::Color32 = egui::Color32::from_rgb(0, 230, 255);
+const TILE_DOWN: egui::Color32 = egui::Color32::from_rgb(255, 0, 255);
+
+/// Which layout a rasterised overlay shows (the panel keeps one per scene).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct OverlayKey {
+    pub(crate) mesh: usize,
+    pub(crate) slot: usize,
+    /// The normal map's UV set, or the base colour's.
+    pub(crate) normal: bool,
+}
+
+/// The UV set the material's normal (or base colour) texture samples with; 0 without one.
+fn slot_uv_set(material: Option<&Material>, normal: bool) -> usize {
+    material
+        .and_then(|m| {
+            if normal {
+                m.normal_texture.map(|n| n.texture.uv_set())
+            } else {
+                m.base_color_texture.map(|t| t.uv_set())
+            }
+        })
+        .unwrap_or(0) as usize
+}
+
+/// The rasterised layout of `prim` when it has more than [`VECTOR_TRIANGLES`] triangles.
+pub(crate) fn raster(
+    ctx: &egui::Context,
+    scene: &Scene,
+    prim: &Primitive,
+    diagnostics: Option<&PrimitiveDiagnostics>,
+    normal: bool,
+) -> Option<egui::TextureHandle> {
+    if prim.indices.len() / 3 <= VECTOR_TRIANGLES {
+        return None;
+    }
+    let uv_set = slot_uv_set(scene.material_of(prim), normal);
+    let seams = diagnostics
+        .map(|d| d.seam_edges.as_slice())
+        .unwrap_or_default();
+    let pixels = rasterize(prim, uv_set, seams, RASTER_SIDE, RASTER_SIDE);
+    let image = egui::ColorImage::from_rgba_unmultiplied([RASTER_SIDE, RASTER_SIDE], &pixels);
+    Some(ctx.load_texture("uv overlay", image, egui::TextureOptions::LINEAR))
+}
+
+/// What [`paint`] draws.
+pub(crate) struct Layout<'a> {
+    pub(crate) primitive: &'a Primitive,
+    pub(crate) material: Option<&'a Material>,
+    pub(crate) diagnostics: Option<&'a PrimitiveDiagnostics>,
+    /// The picked vertex, when it is on this primitive.
+    pub(crate) pick: Option<&'a Pick>,
+    /// Over the normal map (else the base colour).
+    pub(crate) normal: bool,
+    /// The normal map's convention hints, for the green-down tiles.
+    pub(crate) hints: Option<&'a NormalMapHints>,
+    /// The rasterised layout of a large primitive.
+    pub(crate) overlay: Option<&'a egui::TextureHandle>,
+}
+
+fn colour(c: Rgba) -> egui::Color32 {
+    egui::Color32::from_rgba_unmultiplied(c[0], c[1], c[2], c[3])
+}
+
+/// Draws the layout over the image shown in `rect` (clipped to `viewport`), `texel` points
+/// per texel.
+pub(crate) fn paint(
+    painter: &egui::Painter,
+    viewport: egui::Rect,
+    rect: egui::Rect,
+    texel: f32,
+    layout: &Layout<'_>,
+) {
+    if let Some(hints) = layout.hints {
+        // Tiles that read green-down, outlined.
+        for t in hints.tiles.iter().filter(|t| t.green == GreenGuess::Down) {
+            let min = rect.min + egui::vec2(t.x as f32, t.y as f32) * texel;
+            let r = egui::Rect::from_min_size(min, egui::Vec2::splat(TILE as f32 * texel))
+                .intersect(rect);
+            painter.rect_stroke(
+                r,
+                0.0,
+                egui::Stroke::new(1.0, TILE_DOWN),
+                egui::StrokeKind::Inside,
+            );
+        }
+    }
+    let prim = layout.primitive;
+    let Some(uvs) = prim.uvs(slot_uv_set(layout.material, layout.normal)) else {
+        return;
+    };
+    let convention = prim.uv_convention;
+    let tris = Triangles {
+        prim,
+        uvs,
+        convention,
+        rect,
+        visible: viewport.intersect(rect),
+    };
+    match layout.overlay {
+        // Zoomed out on a large layout: the rasterised overlay.
+        Some(handle) if texel < VECTOR_TEXEL_POINTS => {
+            painter.image(
+                handle.id(),
+                rect,
+                egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)),
+                egui::Color32::WHITE,
+            );
+        }
+        // Otherwise the visible triangles as lines, seams over them.
+        _ => {
+            tris.lines(painter);
+            if let Some(d) = layout.diagnostics {
+                tris.seams(painter, &d.seam_edges);
+            }
+        }
+    }
+    if let Some(pick) = layout.pick {
+        tris.picked(painter, pick, layout.diagnostics);
+    }
+}
+
+/// A primitive's triangles in one UV set, placed on the screen.
+struct Triangles<'a> {
+    prim: &'a Primitive,
+    uvs: &'a [Vec2],
+    convention: UvConvention,
+    /// Where the image is.
+    rect: egui::Rect,
+    /// The part of it that shows.
+    visible: egui::Rect,
+}
+
+impl Triangles<'_> {
+    /// Image space as the renderer samples it, on the screen.
+    fn screen(&self, uv: Vec2) -> egui::Pos2 {
+        let p = to_image(uv, self.convention);
+        self.rect.min + egui::vec2(p.x * self.rect.width(), p.y * self.rect.height())
+    }
+
+    fn uv(&self, t: usize) -> Option<[Vec2; 3]> {
+        let i = self.prim.indices.get(3 * t..3 * t + 3)?;
+        let get = |k: usize| self.uvs.get(i[k] as usize).copied();
+        Some([get(0)?, get(1)?, get(2)?])
+    }
+
+    fn lines(&self, painter: &egui::Painter) {
+        for t in 0..self.prim.indices.len() / 3 {
+            let Some(uv) = self.uv(t) else { continue };
+            let p = uv.map(|x| self.screen(x));
+            if !egui::Rect::from_points(&p).intersects(self.visible) {
+                continue;
+            }
+            let c = colour(triangle_colour(uv, self.convention));
+            painter.add(egui::Shape::closed_line(
+                p.to_vec(),
+                egui::Stroke::new(1.0, c),
+            ));
+        }
+    }
+
+    /// UV seams, both sides.
+    fn seams(&self, painter: &egui::Painter, seam_edges: &[(u32, u8)]) {
+        for &(t, k) in seam_edges {
+            let Some(uv) = self.uv(t as usize) else {
+                continue;
+            };
+            let (a, b) = (
+                self.screen(uv[k as usize]),
+                self.screen(uv[(k as usize + 1) % 3]),
+            );
+            if egui::Rect::from_two_pos(a, b).intersects(self.visible) {
+                painter.line_segment([a, b], egui::Stroke::new(2.0, colour(SEAM)));
+            }
+        }
+    }
+
+    /// The picked triangle, its vertex, and its island filled.
+    fn picked(&self, painter: &egui::Painter, pick: &Pick, d: Option<&PrimitiveDiagnostics>) {
+        if let Some(d) = d
+            && let Some(&island) = d.triangle_island.get(pick.triangle)
+        {
+            let fill = egui::Color32::from_rgba_unmultiplied(0, 230, 255, 40);
+            let members = d.triangle_island.iter().enumerate();
+            for (t, _) in members.filter(|&(_, &i)| i == island).take(MAX_FILLED) {
+                if let Some(uv) = self.uv(t) {
+                    painter.add(egui::Shape::convex_polygon(
+                        uv.map(|x| self.screen(x)).to_vec(),
+                        fill,
+                        egui::Stroke::NONE,
+                    ));
+                }
+            }
+        }
+        if let Some(uv) = self.uv(pick.triangle) {
+            let p = uv.map(|x| self.screen(x));
+            for k in 0..3 {
+                painter.line_segment([p[k], p[(k + 1) % 3]], egui::Stroke::new(2.5, PICK));
+            }
+        }
+        if let Some(uv) = self.uvs.get(pick.vertex as usize) {
+            painter.circle_filled(self.screen(*uv), 4.0, PICK);
+        }
+    }
 }
 
 #[cfg(test)]

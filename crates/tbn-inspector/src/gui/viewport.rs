@@ -13,7 +13,7 @@ use tbn_render::{
     Bounds, Camera, GpuScene, PreparedScene, RenderOptions, RenderTarget, Renderer, View,
 };
 
-use super::jobs::{Job, Poll};
+use super::jobs::{KeyedJob, Outcome};
 use super::{Inspector, blit};
 
 /// What an upload was prepared for.
@@ -34,7 +34,7 @@ pub(crate) struct Viewport {
     pub(crate) target: Option<RenderTarget>,
     /// The "without normal mapping" half of the live comparison.
     pub(crate) flat: Option<RenderTarget>,
-    pub(crate) job: Option<(UploadKey, Job<Result<PreparedScene, String>>)>,
+    pub(crate) job: KeyedJob<UploadKey, Result<PreparedScene, String>>,
     /// What the targets hold: nothing is re-rendered while it stays the same.
     pub(crate) drawn: Option<Drawn>,
 }
@@ -58,7 +58,7 @@ impl Viewport {
             gpu: None,
             target: None,
             flat: None,
-            job: None,
+            job: KeyedJob::default(),
             drawn: None,
         }
     }
@@ -158,30 +158,24 @@ impl Inspector {
     pub(crate) fn update_upload(&mut self, ctx: &egui::Context) {
         let key = self.upload_key();
         let Some(vp) = &mut self.viewport else { return };
-        if let Some((k, polled)) = vp.job.as_ref().map(|(k, job)| (*k, job.poll())) {
-            match polled {
-                Poll::Pending => {}
-                Poll::Done(Ok(prepared)) => {
-                    let gpu = vp.renderer.upload_prepared(&prepared);
-                    vp.gpu = Some((k, gpu));
-                    vp.job = None;
-                }
-                Poll::Done(Err(e)) => {
-                    self.error = Some(format!("cannot prepare the scene for drawing: {e}"));
-                    // Remember the failure so it is not retried every frame.
-                    vp.job = None;
-                    self.failed_upload = Some(k);
-                }
-                Poll::Lost => {
-                    self.error = Some("preparing the scene for drawing failed".to_owned());
-                    vp.job = None;
-                    self.failed_upload = Some(k);
-                }
+        match vp.job.poll() {
+            Outcome::Nothing => {}
+            Outcome::Done(k, Ok(prepared)) => {
+                let gpu = vp.renderer.upload_prepared(&prepared);
+                vp.gpu = Some((k, gpu));
+            }
+            Outcome::Done(k, Err(e)) => {
+                self.error = Some(format!("cannot prepare the scene for drawing: {e}"));
+                // Remember the failure so it is not retried every frame.
+                self.failed_upload = Some(k);
+            }
+            Outcome::Lost(k) => {
+                self.error = Some("preparing the scene for drawing failed".to_owned());
+                self.failed_upload = Some(k);
             }
         }
         let have = vp.gpu.as_ref().map(|(k, _)| *k);
-        let running = vp.job.as_ref().map(|(k, _)| *k);
-        if have != Some(key) && running.is_none() && self.failed_upload != Some(key) {
+        if have != Some(key) && !vp.job.is_running() && self.failed_upload != Some(key) {
             let scene = self.scene.clone();
             let options = tbn_render::UploadOptions {
                 method: key.method,
@@ -195,12 +189,13 @@ impl Inspector {
             } else {
                 "preparing tangents and textures"
             };
-            // Decoded textures are kept for the scene: other views reuse them.
-            let cache = self.texture_cache.clone();
-            let job = Job::spawn(what, ctx, move || {
-                tbn_render::prepare_cached(&scene, &options, &cache).map_err(|e| e.to_string())
+            // Decoded textures and tangent frames are kept for the scene: other views,
+            // the diagnostics and the comparison share them.
+            let (cache, frames) = (self.texture_cache.clone(), self.frames.clone());
+            vp.job.want(key, what, ctx, move || {
+                tbn_render::prepare_with(&scene, &options, &cache, &*frames)
+                    .map_err(|e| e.to_string())
             });
-            vp.job = Some((key, job));
         }
     }
 
@@ -243,8 +238,8 @@ impl Inspector {
                     ui.spinner();
                     ui.label(
                         vp.job
-                            .as_ref()
-                            .map_or("waiting for the scene".to_owned(), |(_, j)| j.label()),
+                            .label()
+                            .unwrap_or_else(|| "waiting for the scene".to_owned()),
                     );
                 });
             });
@@ -407,21 +402,29 @@ impl Inspector {
             if let Some(dir) = (far - near).try_normalize() {
                 self.pick =
                     super::picking::pick_at(&self.scene, near, dir, !self.settings.show_back_faces);
-                self.pick_job = self.pick.clone().map(|pick| {
-                    let scene = self.scene.clone();
-                    let diagnostics: Vec<_> = self
-                        .diagnostics
-                        .iter()
-                        .filter(|d| d.mesh == pick.mesh)
-                        .cloned()
-                        .collect();
-                    Job::spawn("describing the picked vertex", ui.ctx(), move || {
-                        let lines = super::picking::describe(&scene, &diagnostics, &pick);
-                        (pick, lines)
-                    })
-                });
+                self.describe_pick(ui.ctx());
             }
         }
+    }
+
+    /// Computes the picked vertex's panel lines on a worker thread.
+    fn describe_pick(&mut self, ctx: &egui::Context) {
+        let Some(pick) = self.pick.clone() else {
+            self.pick_job.cancel();
+            return;
+        };
+        let scene = self.scene.clone();
+        let frames = self.frames.clone();
+        let diagnostics: Vec<_> = self
+            .diagnostics
+            .iter()
+            .filter(|d| d.mesh == pick.mesh)
+            .cloned()
+            .collect();
+        self.pick_job
+            .want(pick.id(), "describing the picked vertex", ctx, move || {
+                super::picking::describe(&scene, &diagnostics, &*frames, &pick)
+            });
     }
 
     /// Back to the whole scene: no focus, no pan, the default distance.
