@@ -1,8 +1,9 @@
 //! Project automation: `cargo xtask test | build | bench`.
 //!
 //! `test` is what CI runs (`.ci/run`): formatting check, clippy with `-D warnings` over
-//! every target, then the whole test suite. It prints where the shared third-party assets
-//! were found, since the asset tests skip (with a notice) without them.
+//! every target, the whole test suite, and `cargo package` of the published crates. It
+//! prints where the shared third-party assets were found, since the asset tests skip (with
+//! a notice) without them.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -129,7 +130,23 @@ fn test(root: &Path, extra: &[String]) -> Result<()> {
             "--check",
         ],
     )?;
-    generated_assets(root, true)
+    generated_assets(root, true)?;
+    // The published crates package on their own (the shaders through their links).
+    cargo(
+        root,
+        &[
+            "package",
+            "--locked",
+            "--no-verify",
+            "--allow-dirty",
+            "-p",
+            "tbn-core",
+            "-p",
+            "tbn-render",
+            "-p",
+            "tbn-inspector",
+        ],
+    )
 }
 
 /// Writes the built-in scene's textures into `assets/`, or with `check` verifies them.

@@ -72,7 +72,7 @@ fn inspector_bench() -> Vec<InspectorBench> {
         eprintln!("bench: inspector rows skipped: {} not built", tbn.display());
         return Vec::new();
     }
-    let assets = tbn_core::shared_assets::dir().ok();
+    let assets = tbn_test_assets::dir().ok();
     let toycar = assets.map(|d| d.join("ToyCar/glTF/ToyCar.gltf"));
     let mut cases: Vec<(String, Vec<String>)> = vec![("built-in scene".into(), vec![])];
     if let Some(car) = toycar.filter(|p| p.exists()) {
@@ -346,7 +346,8 @@ fn machine() -> Machine {
     }
 }
 
-fn run(quick: bool) -> Result<Results> {
+/// The benchmark's meshes, and the size of the main one.
+fn bench_meshes(quick: bool) -> (Vec<BenchMesh>, usize) {
     let sizes: &[usize] = if quick {
         &[10_000, 64_000, 256_000]
     } else {
@@ -366,6 +367,11 @@ fn run(quick: bool) -> Result<Results> {
         Some(m) => meshes.push(m),
         None => eprintln!("bench: ToyCar not found (set TBN_ASSETS); skipped"),
     }
+    (meshes, main_size)
+}
+
+fn run(quick: bool) -> Result<Results> {
+    let (meshes, main_size) = bench_meshes(quick);
     let mut rows = Vec::new();
     for mesh in &meshes {
         let tris = mesh.primitive.triangle_count();
@@ -385,70 +391,34 @@ fn run(quick: bool) -> Result<Results> {
             // reference and the seed (the scaling rows), to keep the full run short.
             let scaling_only = tris > main_size * 2;
             if scaling_only
-                && !matches!(
-                    v.method,
-                    TangentMethod::MikkTSpace
-                        | TangentMethod::MikkTSpaceReference
-                        | TangentMethod::Seed
-                )
+                && (v.precision == Precision::F64
+                    || !matches!(
+                        v.method,
+                        TangentMethod::MikkTSpace
+                            | TangentMethod::MikkTSpaceReference
+                            | TangentMethod::Seed
+                    ))
             {
                 continue;
             }
-            if scaling_only && v.precision == Precision::F64 {
-                continue;
-            }
             let (median_ms, peak, f) = measure(mesh, v, runs)?;
-            let is_reference = v.method == TangentMethod::MikkTSpaceReference;
-            let idx = &mesh.primitive.indices;
-            let normals = &mesh.primitive.normals;
-            let vs_analytic = mesh
-                .exact
-                .as_ref()
-                .map(|e| metrics::vs_analytic(&f, idx, e));
-            let shading = match &mesh.exact {
-                Some(e) => metrics::shading_p99(
-                    idx.len(),
-                    |c| normals[idx[c] as usize],
-                    |c| Some(f.corner(c)),
-                    |c| e[idx[c] as usize],
-                ),
-                None => metrics::shading_p99(
-                    idx.len(),
-                    |c| normals[idx[c] as usize],
-                    |c| Some(f.corner(c)),
-                    |c| Some(reference.corner(c)),
-                ),
-            };
             let bitwise = if v.method == TangentMethod::MikkTSpace {
-                match (&one_thread_mikk, v.threads) {
-                    (None, _) => {
+                match &one_thread_mikk {
+                    None => {
                         one_thread_mikk = Some(f.clone());
                         None
                     }
-                    (Some(one), _) => Some(one.tangents == f.tangents && one.indices == f.indices),
+                    Some(one) => Some(one.tangents == f.tangents && one.indices == f.indices),
                 }
             } else {
                 None
             };
-            let row = Row {
-                mesh: mesh.name.into(),
-                triangles: tris,
-                method: v.method,
-                precision: match v.precision {
-                    Precision::F32 => "f32".into(),
-                    Precision::F64 => "f64".into(),
-                },
-                threads: v.threads,
+            let timing = Timing {
                 runs,
                 median_ms,
-                mtri_per_s: tris as f64 / median_ms / 1e3,
-                peak_extra_bytes: peak,
-                output_tangent_bytes: mesh.primitive.vertex_count() * 16,
-                vs_reference: (!is_reference).then(|| metrics::vs_reference(&f, &reference)),
-                vs_analytic,
-                shading_deg_p99: Some(shading),
-                bitwise_equal_to_one_thread: bitwise,
+                peak,
             };
+            let row = row(mesh, v, timing, &f, &reference, bitwise);
             eprintln!(
                 "{:<17} {:>8} {:<22} {:<4} {}t {:>10.2} ms {:>8.2} Mtri/s  peak {:>7.1} MB",
                 row.mesh,
@@ -470,6 +440,62 @@ fn run(quick: bool) -> Result<Results> {
         render: render_bench(),
         inspector: inspector_bench(),
     })
+}
+
+/// How one variant ran.
+struct Timing {
+    runs: usize,
+    median_ms: f64,
+    peak: usize,
+}
+
+/// A measurement's row: its timing and the accuracy of its frames `f`.
+fn row(
+    mesh: &BenchMesh,
+    v: Variant,
+    timing: Timing,
+    f: &TangentFrames,
+    reference: &TangentFrames,
+    bitwise: Option<bool>,
+) -> Row {
+    let tris = mesh.primitive.triangle_count();
+    let idx = &mesh.primitive.indices;
+    let normals = &mesh.primitive.normals;
+    let vs_analytic = mesh.exact.as_ref().map(|e| metrics::vs_analytic(f, idx, e));
+    let shading = match &mesh.exact {
+        Some(e) => metrics::shading_p99(
+            idx.len(),
+            |c| normals[idx[c] as usize],
+            |c| Some(f.corner(c)),
+            |c| e[idx[c] as usize],
+        ),
+        None => metrics::shading_p99(
+            idx.len(),
+            |c| normals[idx[c] as usize],
+            |c| Some(f.corner(c)),
+            |c| Some(reference.corner(c)),
+        ),
+    };
+    let is_reference = v.method == TangentMethod::MikkTSpaceReference;
+    Row {
+        mesh: mesh.name.into(),
+        triangles: tris,
+        method: v.method,
+        precision: match v.precision {
+            Precision::F32 => "f32".into(),
+            Precision::F64 => "f64".into(),
+        },
+        threads: v.threads,
+        runs: timing.runs,
+        median_ms: timing.median_ms,
+        mtri_per_s: tris as f64 / timing.median_ms / 1e3,
+        peak_extra_bytes: timing.peak,
+        output_tangent_bytes: mesh.primitive.vertex_count() * 16,
+        vs_reference: (!is_reference).then(|| metrics::vs_reference(f, reference)),
+        vs_analytic,
+        shading_deg_p99: Some(shading),
+        bitwise_equal_to_one_thread: bitwise,
+    }
 }
 
 fn repo_root() -> PathBuf {

@@ -52,12 +52,11 @@ pub fn degenerate(triangles: usize) -> BenchMesh {
 
 /// ToyCar's three primitives merged into one (UV set 0), when the shared assets exist.
 pub fn toycar() -> Option<BenchMesh> {
-    let dir = tbn_core::shared_assets::dir().ok()?;
+    let dir = tbn_test_assets::dir().ok()?;
     let scene = tbn_core::loaders::load(&dir.join("ToyCar/glTF/ToyCar.gltf")).ok()?;
     let mut merged = Primitive {
         uv_sets: vec![Vec::new()],
-        uv_convention: tbn_core::UvConvention::TopLeft,
-        ..Default::default()
+        ..tbn_core::Primitive::empty(tbn_core::UvConvention::TopLeft)
     };
     for (_, p) in scene.primitives() {
         let p = &p.primitive;

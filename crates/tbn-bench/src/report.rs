@@ -70,6 +70,16 @@ pub fn table(r: &Results) -> String {
         r.machine.cores,
         r.machine.date
     );
+    main_table(r, &mut s);
+    scaling_table(r, &mut s);
+    other_meshes_table(r, &mut s);
+    frame_times(r, &mut s);
+    let _ = writeln!(s, "{END}");
+    s
+}
+
+/// Every method on the main mesh, with speed, accuracy and memory.
+fn main_table(r: &Results, s: &mut String) {
     if let Some((mesh, tris)) = main_mesh(r) {
         let refms = reference_ms(r, &mesh, tris);
         let _ = writeln!(
@@ -120,6 +130,10 @@ pub fn table(r: &Results) -> String {
         }
         let _ = writeln!(s, "\n![speed vs error](docs/speed-vs-error.svg)\n");
     }
+}
+
+/// ns per triangle on the torus at every size.
+fn scaling_table(r: &Results, s: &mut String) {
     // Scaling: ns per triangle on the torus.
     let mut sizes: Vec<usize> = r
         .results
@@ -154,6 +168,10 @@ pub fn table(r: &Results) -> String {
         }
         let _ = writeln!(s);
     }
+}
+
+/// Our MikkTSpace against the reference on every other mesh.
+fn other_meshes_table(r: &Results, s: &mut String) {
     // Other meshes: our MikkTSpace against the reference.
     let _ = writeln!(s, "**Other meshes** (one thread):\n");
     let _ = writeln!(
@@ -186,6 +204,10 @@ pub fn table(r: &Results) -> String {
             deg(v.map(|v| v.angle_deg_max)),
         );
     }
+}
+
+/// The renderer's and the inspector's frame times.
+fn frame_times(r: &Results, s: &mut String) {
     if let Some(rb) = &r.render {
         let _ = writeln!(
             s,
@@ -208,8 +230,6 @@ pub fn table(r: &Results) -> String {
             );
         }
     }
-    let _ = writeln!(s, "{END}");
-    s
 }
 
 /// Replaces the section between the markers (or appends it).
@@ -222,6 +242,17 @@ pub fn splice_readme(readme: &str, section: &str) -> Result<String> {
         }
         (None, None) => bail!("README.md has no benchmark markers ({BEGIN} … {END})"),
         _ => bail!("README.md's benchmark markers are broken"),
+    }
+}
+
+/// A method's colour in the plot.
+fn colour(method: TangentMethod) -> &'static str {
+    match method {
+        TangentMethod::Seed => "#d62728",
+        TangentMethod::Lengyel(_) => "#ff7f0e",
+        TangentMethod::MikkTSpace => "#2ca02c",
+        TangentMethod::MikkTSpaceReference => "#1f77b4",
+        TangentMethod::Basis => "#7f7f7f",
     }
 }
 
@@ -308,16 +339,10 @@ pub fn plot_svg(r: &Results) -> String {
     );
     for (i, row) in rows.iter().enumerate() {
         let (x, y) = (px(xs[i]), py(ys[i]));
-        let colour = match row.method {
-            TangentMethod::Seed => "#d62728",
-            TangentMethod::Lengyel(_) => "#ff7f0e",
-            TangentMethod::MikkTSpace => "#2ca02c",
-            TangentMethod::MikkTSpaceReference => "#1f77b4",
-            TangentMethod::Basis => "#7f7f7f",
-        };
+        let fill = colour(row.method);
         let _ = writeln!(
             s,
-            r#"<circle cx="{x:.1}" cy="{y:.1}" r="4" fill="{colour}"/><text x="{:.1}" y="{:.1}" fill="{colour}">{}</text>"#,
+            r#"<circle cx="{x:.1}" cy="{y:.1}" r="4" fill="{fill}"/><text x="{:.1}" y="{:.1}" fill="{fill}">{}</text>"#,
             x + 6.0,
             // Neighbours in speed get labels on alternating heights.
             y - 6.0 + (i % 4) as f64 * 12.0 - 12.0,

@@ -86,6 +86,7 @@ fn grid(
 /// A UV sphere of radius `radius`: u around the y axis, v from the south pole (v = 0) to
 /// the north pole. `2·nu·nv` triangles (those at the poles are degenerate in UV space
 /// only if `nv` is tiny; their pole corners have no exact frame).
+#[must_use]
 pub fn sphere(nu: u32, nv: u32, radius: f32) -> AnalyticMesh {
     grid(
         nu,
@@ -105,6 +106,7 @@ pub fn sphere(nu: u32, nv: u32, radius: f32) -> AnalyticMesh {
 /// A torus around the y axis with major radius `major` and tube radius `minor`. With
 /// `mirror_u`, the texture's u runs 0 → 1 over the first half and back 1 → 0 over the
 /// second: a mirror seam at u = 0.5 (and at u = 0/1), where the exact frame is undefined.
+#[must_use]
 pub fn torus(nu: u32, nv: u32, major: f32, minor: f32, mirror_u: bool) -> AnalyticMesh {
     let nu = if mirror_u {
         nu.max(4).div_ceil(2) * 2

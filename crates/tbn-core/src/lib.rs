@@ -25,22 +25,27 @@ pub mod analytic;
 pub mod diagnostics;
 pub mod error;
 pub mod loaders;
+pub mod material;
 pub mod mesh;
 pub mod normal_map_convention;
 pub mod normals;
 pub mod policy;
-pub mod shared_assets;
 pub mod tangent_stage;
 pub mod tangents;
 pub mod texel;
 
 pub use error::{LoadError, MeshError, TangentError, TextureError};
 pub use mesh::{
-    Filter, Image, ImageSource, Instance, Material, Mesh, MeshPrimitive, MinFilter, NormalTexture,
-    Primitive, Sampler, Scene, Skipped, SourceFormat, TextureRef, TextureTransform, UvConvention,
-    WrapMode,
+    Filter, Image, ImageSource, Instance, Material, Mesh, MeshPrimitive, MeshView, MinFilter,
+    NormalTexture, Primitive, Sampler, Scene, Skipped, SourceFormat, TextureRef, TextureTransform,
+    UvConvention, WrapMode,
 };
 pub use tangents::{
     FaceWeighting, Precision, TangentFrames, TangentMethod, TangentOptions, TangentReport,
-    UnknownMethod, generate,
+    UnknownMethod, generate, generate_view,
 };
+
+/// The README's examples, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

@@ -3,26 +3,30 @@
 //! Data flows one way: a loader fills a [`Scene`], a tangent method reads a
 //! [`Primitive`], nothing here knows about GPUs or windows.
 
-use std::path::PathBuf;
-use std::sync::Arc;
-
 use glam::{Mat4, Vec2, Vec3, Vec4};
 
 use crate::error::MeshError;
+
+pub use crate::material::{
+    Filter, Image, ImageSource, Material, MinFilter, NormalTexture, Sampler, TextureRef,
+    TextureTransform, WrapMode,
+};
 
 /// Where the origin of a UV set lies, which decides the sign of the bitangent.
 ///
 /// Tangent frames are always built so that the bitangent points towards "image up"
 /// (the direction of a normal map's green channel in the OpenGL / glTF convention).
 /// With [`UvConvention::BottomLeft`] that is +v; with [`UvConvention::TopLeft`] it is −v.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+///
+/// It has no default: glTF, wgpu and bevy UVs are top-left, OBJ and Blender's bottom-left,
+/// and the wrong one negates every tangent's w without a word, so every caller says which.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum UvConvention {
-    /// v grows downwards from the image's top-left corner (glTF 2.0, DirectX).
+    /// v grows downwards from the image's top-left corner (glTF 2.0, DirectX, wgpu, bevy).
     TopLeft,
     /// v grows upwards from the image's bottom-left corner (OBJ, OpenGL, Blender).
-    #[default]
     BottomLeft,
 }
 
@@ -30,6 +34,7 @@ impl UvConvention {
     /// Maps a UV of this convention to the bottom-left ("v up") convention that the
     /// tangent methods work in.
     #[inline]
+    #[must_use]
     pub fn to_v_up(self, uv: Vec2) -> Vec2 {
         match self {
             // glTF: Blender-written glTF tangents equal MikkTSpace run on (u, 1 - v);
@@ -43,6 +48,7 @@ impl UvConvention {
     /// GPU texture sampling (wgpu, Vulkan, Direct3D and Metal all put v = 0 at the
     /// image's first row).
     #[inline]
+    #[must_use]
     pub fn to_v_down(self, uv: Vec2) -> Vec2 {
         match self {
             UvConvention::TopLeft => uv,
@@ -57,7 +63,7 @@ impl UvConvention {
 /// Invariants (checked by [`Primitive::validate`] and by every loader):
 /// `normals`, every UV set and `tangents` have `positions.len()` entries;
 /// `indices.len()` is a multiple of 3 and every index is `< positions.len()`.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Primitive {
     /// Object-space positions.
     pub positions: Vec<Vec3>,
@@ -80,17 +86,37 @@ pub struct Primitive {
 }
 
 impl Primitive {
+    /// A primitive without vertices whose UVs (once given) are of `uv_convention`: the
+    /// base for struct-update syntax, `..Primitive::empty(UvConvention::TopLeft)`, so that
+    /// the convention is always chosen, never defaulted.
+    #[must_use]
+    pub fn empty(uv_convention: UvConvention) -> Self {
+        Primitive {
+            positions: Vec::new(),
+            normals: Vec::new(),
+            normals_reconstructed: false,
+            uv_sets: Vec::new(),
+            uv_convention,
+            tangents: None,
+            indices: Vec::new(),
+            material: None,
+        }
+    }
+
     /// Number of vertices.
+    #[must_use]
     pub fn vertex_count(&self) -> usize {
         self.positions.len()
     }
 
     /// Number of triangles.
+    #[must_use]
     pub fn triangle_count(&self) -> usize {
         self.indices.len() / 3
     }
 
     /// The UV set `n`, if present.
+    #[must_use]
     pub fn uvs(&self, n: usize) -> Option<&[Vec2]> {
         self.uv_sets.get(n).map(Vec::as_slice)
     }
@@ -124,27 +150,23 @@ impl Primitive {
                 expected: n,
             });
         }
-        if !self.indices.len().is_multiple_of(3) {
-            return Err(MeshError::IndexCountNotTriangles {
-                count: self.indices.len(),
-            });
+        check_triangle_list(&self.indices, n)
+    }
+
+    /// The primitive as a [`MeshView`] on UV set `uv_set` (empty UVs when it lacks it).
+    #[must_use]
+    pub fn view(&self, uv_set: usize) -> MeshView<'_> {
+        MeshView {
+            positions: &self.positions,
+            normals: &self.normals,
+            uvs: self.uvs(uv_set).unwrap_or_default(),
+            indices: &self.indices,
+            uv_convention: self.uv_convention,
         }
-        if let Some((position, &index)) = self
-            .indices
-            .iter()
-            .enumerate()
-            .find(|&(_, &i)| i as usize >= n)
-        {
-            return Err(MeshError::IndexOutOfRange {
-                position,
-                index,
-                vertex_count: n,
-            });
-        }
-        Ok(())
     }
 
     /// Finds the first non-finite value in positions, normals, UVs or tangents.
+    #[must_use]
     pub fn first_non_finite(&self) -> Option<(String, usize)> {
         if let Some(i) = self.positions.iter().position(|p| !p.is_finite()) {
             return Some(("POSITION".into(), i));
@@ -166,6 +188,71 @@ impl Primitive {
     }
 }
 
+/// A triangle mesh borrowed from buffers its caller owns (a bevy or wgpu mesh's vertex
+/// streams): what every tangent method reads, without copying into a [`Primitive`].
+///
+/// `normals` and `uvs` have one entry per position (`uvs` may be empty for
+/// [`crate::TangentMethod::Basis`]); `indices` is a triangle list. The UV convention has no
+/// default (see [`UvConvention`]).
+#[derive(Clone, Copy, Debug)]
+pub struct MeshView<'a> {
+    /// Positions.
+    pub positions: &'a [Vec3],
+    /// Unit normals.
+    pub normals: &'a [Vec3],
+    /// The UV set tangents follow (the normal texture's).
+    pub uvs: &'a [Vec2],
+    /// Triangle list indices.
+    pub indices: &'a [u32],
+    /// Where `uvs` have their origin.
+    pub uv_convention: UvConvention,
+}
+
+impl MeshView<'_> {
+    /// Checks the counts and indices: `normals` (and `uvs`, unless empty) one per
+    /// position, whole triangles, every index in range.
+    ///
+    /// # Errors
+    /// The first [`MeshError`] found.
+    pub fn validate(&self) -> Result<(), MeshError> {
+        let n = self.positions.len();
+        let counts = [("NORMAL", self.normals.len())]
+            .into_iter()
+            .chain((!self.uvs.is_empty()).then_some(("TEXCOORD", self.uvs.len())));
+        for (attribute, count) in counts {
+            if count != n {
+                return Err(MeshError::AttributeCount {
+                    attribute: attribute.into(),
+                    count,
+                    expected: n,
+                });
+            }
+        }
+        check_triangle_list(self.indices, n)
+    }
+}
+
+/// A triangle list over `vertex_count` vertices: whole triangles, every index in range.
+fn check_triangle_list(indices: &[u32], vertex_count: usize) -> Result<(), MeshError> {
+    if !indices.len().is_multiple_of(3) {
+        return Err(MeshError::IndexCountNotTriangles {
+            count: indices.len(),
+        });
+    }
+    match indices
+        .iter()
+        .enumerate()
+        .find(|&(_, &i)| i as usize >= vertex_count)
+    {
+        Some((position, &index)) => Err(MeshError::IndexOutOfRange {
+            position,
+            index,
+            vertex_count,
+        }),
+        None => Ok(()),
+    }
+}
+
 /// A named group of primitives (a glTF mesh, an OBJ object).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Mesh {
@@ -177,231 +264,12 @@ pub struct Mesh {
 
 /// A primitive together with its index in the file (primitives of unsupported
 /// modes are skipped, so the position in [`Mesh::primitives`] may differ).
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct MeshPrimitive {
     /// Index of the primitive inside its mesh in the source file.
     pub index: usize,
     /// The geometry.
     pub primitive: Primitive,
-}
-
-/// Where a texture's encoded bytes come from. Nothing is decoded at load time.
-#[derive(Clone, Debug, PartialEq)]
-pub enum ImageSource {
-    /// A file on disk (URI already percent-decoded and resolved against the asset's folder).
-    Path(PathBuf),
-    /// Bytes embedded in the asset (a GLB buffer view or a data URI).
-    Bytes {
-        /// The encoded image.
-        bytes: Arc<[u8]>,
-        /// MIME type, when the file gives one.
-        mime_type: Option<String>,
-    },
-}
-
-/// An image referenced by the scene's materials.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Image {
-    /// Name or URI from the file, for messages.
-    pub name: Option<String>,
-    /// Where to get the encoded bytes.
-    pub source: ImageSource,
-}
-
-impl Image {
-    /// Reads the encoded bytes (from disk when the image is a path).
-    pub fn encoded_bytes(&self) -> Result<Arc<[u8]>, crate::error::TextureError> {
-        match &self.source {
-            ImageSource::Path(path) => std::fs::read(path).map(Arc::from).map_err(|source| {
-                crate::error::TextureError::Read {
-                    path: path.clone(),
-                    source,
-                }
-            }),
-            ImageSource::Bytes { bytes, .. } => Ok(bytes.clone()),
-        }
-    }
-
-    /// Decodes the pixels. Normal maps are data: the result is linear, never sRGB-converted.
-    #[cfg(feature = "decode")]
-    pub fn decode(&self) -> Result<image::DynamicImage, crate::error::TextureError> {
-        let bytes = self.encoded_bytes()?;
-        image::load_from_memory(&bytes).map_err(|source| crate::error::TextureError::Decode {
-            name: self.name.clone().unwrap_or_default(),
-            source,
-        })
-    }
-}
-
-/// `KHR_texture_transform`: uv' = T(offset) · R(rotation) · S(scale) · uv.
-#[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize))]
-pub struct TextureTransform {
-    /// Translation in UV units.
-    pub offset: Vec2,
-    /// Rotation in radians, counter-clockwise in UV space.
-    pub rotation: f32,
-    /// Scale.
-    pub scale: Vec2,
-    /// Overrides the texture reference's UV set when present.
-    pub tex_coord: Option<u32>,
-}
-
-/// How a sampler treats texture coordinates outside [0, 1] (glTF `wrapS` / `wrapT`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize))]
-#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
-pub enum WrapMode {
-    /// `REPEAT` (10497), glTF's default.
-    #[default]
-    Repeat,
-    /// `CLAMP_TO_EDGE` (33071).
-    ClampToEdge,
-    /// `MIRRORED_REPEAT` (33648).
-    MirroredRepeat,
-}
-
-/// Filtering within one mip level.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize))]
-#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
-pub enum Filter {
-    /// `NEAREST`: the closest texel.
-    Nearest,
-    /// `LINEAR`: bilinear.
-    Linear,
-}
-
-/// glTF `minFilter`: filtering within a level, and whether and how mip levels are used.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize))]
-#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
-pub enum MinFilter {
-    /// `NEAREST` (9728): level 0 only.
-    Nearest,
-    /// `LINEAR` (9729): level 0 only.
-    Linear,
-    /// `NEAREST_MIPMAP_NEAREST` (9984).
-    NearestMipmapNearest,
-    /// `LINEAR_MIPMAP_NEAREST` (9985).
-    LinearMipmapNearest,
-    /// `NEAREST_MIPMAP_LINEAR` (9986).
-    NearestMipmapLinear,
-    /// `LINEAR_MIPMAP_LINEAR` (9987).
-    LinearMipmapLinear,
-}
-
-impl MinFilter {
-    /// The filter within a level.
-    pub fn within_level(self) -> Filter {
-        match self {
-            MinFilter::Nearest
-            | MinFilter::NearestMipmapNearest
-            | MinFilter::NearestMipmapLinear => Filter::Nearest,
-            MinFilter::Linear | MinFilter::LinearMipmapNearest | MinFilter::LinearMipmapLinear => {
-                Filter::Linear
-            }
-        }
-    }
-
-    /// The filter between mip levels, or `None` when only level 0 is sampled.
-    pub fn between_levels(self) -> Option<Filter> {
-        match self {
-            MinFilter::Nearest | MinFilter::Linear => None,
-            MinFilter::NearestMipmapNearest | MinFilter::LinearMipmapNearest => {
-                Some(Filter::Nearest)
-            }
-            MinFilter::NearestMipmapLinear | MinFilter::LinearMipmapLinear => Some(Filter::Linear),
-        }
-    }
-}
-
-/// A glTF sampler, as a value: textures that sample alike compare equal, so a renderer
-/// can make one GPU sampler per distinct value.
-///
-/// glTF leaves the filters to the implementation when a sampler omits them; tbn then
-/// uses trilinear filtering ([`Sampler::mag`], [`Sampler::min`]). A texture without a
-/// sampler samples as [`Sampler::default`]: repeat in both directions, filters unset
-/// (glTF 2.0, "Samplers").
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize))]
-pub struct Sampler {
-    /// `wrapS`: along u.
-    pub wrap_s: WrapMode,
-    /// `wrapT`: along v.
-    pub wrap_t: WrapMode,
-    /// `magFilter`, when the file gives one.
-    pub mag_filter: Option<Filter>,
-    /// `minFilter`, when the file gives one.
-    pub min_filter: Option<MinFilter>,
-}
-
-impl Sampler {
-    /// Clamp to edge in both directions (OBJ's `-clamp on`), filters unset.
-    pub const CLAMP: Sampler = Sampler {
-        wrap_s: WrapMode::ClampToEdge,
-        wrap_t: WrapMode::ClampToEdge,
-        mag_filter: None,
-        min_filter: None,
-    };
-
-    /// The magnification filter in effect: the file's, else bilinear.
-    pub fn mag(&self) -> Filter {
-        self.mag_filter.unwrap_or(Filter::Linear)
-    }
-
-    /// The minification filter in effect: the file's, else trilinear.
-    pub fn min(&self) -> MinFilter {
-        self.min_filter.unwrap_or(MinFilter::LinearMipmapLinear)
-    }
-}
-
-/// A material's use of an image.
-#[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize))]
-pub struct TextureRef {
-    /// Index into [`Scene::images`].
-    pub image: usize,
-    /// The UV set it samples with (`texCoord`).
-    pub tex_coord: u32,
-    /// `KHR_texture_transform`, if given.
-    pub transform: Option<TextureTransform>,
-    /// How it is sampled (the texture's glTF sampler).
-    pub sampler: Sampler,
-}
-
-impl TextureRef {
-    /// The UV set actually used, honouring the transform's override.
-    pub fn uv_set(&self) -> u32 {
-        self.transform
-            .and_then(|t| t.tex_coord)
-            .unwrap_or(self.tex_coord)
-    }
-}
-
-/// A tangent-space normal texture.
-#[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize))]
-pub struct NormalTexture {
-    /// The image and how it is sampled.
-    pub texture: TextureRef,
-    /// `normalTexture.scale` (OBJ `-bm`): multiplies the decoded x and y.
-    pub scale: f32,
-}
-
-/// The parts of a material that matter for normal mapping.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Material {
-    /// Name from the file.
-    pub name: Option<String>,
-    /// Base colour factor (linear RGBA).
-    pub base_color_factor: Vec4,
-    /// Base colour texture (sRGB).
-    pub base_color_texture: Option<TextureRef>,
-    /// Normal texture (linear).
-    pub normal_texture: Option<NormalTexture>,
-    /// Rendered from both sides.
-    pub double_sided: bool,
 }
 
 /// A placement of a mesh in the scene.
@@ -460,6 +328,7 @@ pub struct Scene {
 
 impl Scene {
     /// A scene with one mesh of one primitive, placed once at the origin.
+    #[must_use]
     pub fn from_primitive(primitive: Primitive) -> Self {
         Scene {
             format: SourceFormat::Generated,
@@ -500,6 +369,7 @@ impl Scene {
     }
 
     /// The material of a primitive, if it has one.
+    #[must_use]
     pub fn material_of(&self, primitive: &Primitive) -> Option<&Material> {
         primitive.material.and_then(|m| self.materials.get(m))
     }

@@ -105,6 +105,7 @@ impl NormalMapHints {
 ///
 /// Returns `None` when `rgba` does not hold `width * height` texels or the map is smaller
 /// than 2 × 2. Linear data is assumed (normal maps are not sRGB).
+#[must_use]
 pub fn examine(width: usize, height: usize, rgba: &[u8]) -> Option<NormalMapHints> {
     if width < 2 || height < 2 || rgba.len() != width.checked_mul(height)?.checked_mul(4)? {
         return None;

@@ -11,6 +11,7 @@ use glam::Vec3;
 /// Computes one unit normal per vertex. `indices` must be a triangle list whose indices
 /// are `< positions.len()` (see [`crate::Primitive::validate`]); non-finite faces are
 /// skipped.
+#[must_use]
 pub fn angle_weighted(positions: &[Vec3], indices: &[u32]) -> Vec<Vec3> {
     let mut sum = vec![Vec3::ZERO; positions.len()];
     for tri in indices.chunks_exact(3) {
@@ -39,6 +40,7 @@ pub fn angle_weighted(positions: &[Vec3], indices: &[u32]) -> Vec<Vec3> {
 /// list is `0..indices.len()`. A degenerate triangle (zero area or non-finite) takes the
 /// smooth [`angle_weighted`] normal of each corner's vertex instead. `indices` must be a
 /// triangle list whose indices are `< positions.len()`.
+#[must_use]
 pub fn flat(positions: &[Vec3], indices: &[u32]) -> (Vec<u32>, Vec<Vec3>) {
     let mut smooth: Option<Vec<Vec3>> = None;
     let mut normals = Vec::with_capacity(indices.len());

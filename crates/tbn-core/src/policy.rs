@@ -55,6 +55,7 @@ pub enum Decision {
 
 impl Decision {
     /// The decision's reason.
+    #[must_use]
     pub fn reason(&self) -> &str {
         match self {
             Decision::KeepStored { reason }
@@ -70,6 +71,7 @@ pub const UNIT_TOLERANCE: f32 = 1e-3;
 
 /// Why stored tangents are unusable, or `None` when they are valid: finite, unit length
 /// within [`UNIT_TOLERANCE`], and w exactly ±1 (glTF 2.0 §3.7.2.1).
+#[must_use]
 pub fn stored_tangent_problem(primitive: &Primitive) -> Option<String> {
     let tangents = primitive.tangents.as_ref()?;
     if let Some(v) = tangents.iter().position(|t| !t.is_finite()) {
@@ -94,6 +96,7 @@ pub fn stored_tangent_problem(primitive: &Primitive) -> Option<String> {
 }
 
 /// Decides for one primitive of `scene`.
+#[must_use]
 pub fn decide(scene: &Scene, primitive: &Primitive, policy: TangentPolicy) -> Decision {
     let normal_texture = scene.material_of(primitive).and_then(|m| m.normal_texture);
     let uv_set = normal_texture.map_or(0, |n| n.texture.uv_set() as usize);
@@ -172,7 +175,7 @@ mod tests {
             tangents,
             indices: vec![0, 1, 2],
             material: Some(0),
-            ..Default::default()
+            ..Primitive::empty(crate::mesh::UvConvention::TopLeft)
         };
         let mut s = Scene::from_primitive(primitive);
         s.materials.push(Material {

@@ -8,7 +8,7 @@ use common::assets;
 use tbn_core::diagnostics::AngleStats;
 use tbn_core::{TangentMethod, TangentOptions};
 
-use tbn_core::shared_assets::FILES;
+use tbn_test_assets::FILES;
 
 /// Stored tangents against MikkTSpace generated from the same data, per corner.
 fn stored_vs_generated(file: &str, method: TangentMethod) -> Vec<AngleStats> {

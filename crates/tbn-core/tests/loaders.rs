@@ -490,7 +490,7 @@ fn box_with_spaces_uri_decoding() {
 fn every_image_path_exists() {
     let Some(dir) = assets() else { return };
     // The GLB files embed their images: only the files that name image paths.
-    for file in tbn_core::shared_assets::FILES
+    for file in tbn_test_assets::FILES
         .iter()
         .filter(|f| !f.ends_with(".glb"))
     {

@@ -102,102 +102,9 @@ fn print_text(r: &FileReport, out: &mut impl Write) -> std::io::Result<()> {
         plural(r.materials, "material")
     )?;
     for p in &r.primitives {
-        let name = p
-            .name
-            .as_deref()
-            .map(|n| format!(" '{n}'"))
-            .unwrap_or_default();
-        writeln!(
-            out,
-            "  mesh {}{name} primitive {}: {}, {}, {}{}{}",
-            p.mesh,
-            p.primitive,
-            plural(p.vertex_count, "vertex"),
-            plural(p.triangle_count, "triangle"),
-            plural(p.uv_sets, "UV set"),
-            if p.normal_texture {
-                ", normal texture"
-            } else {
-                ""
-            },
-            if p.normals_reconstructed {
-                ", normals reconstructed"
-            } else {
-                ""
-            },
-        )?;
-        let action = match &p.decision {
-            tbn_core::policy::Decision::KeepStored { .. } => "keep stored".to_owned(),
-            tbn_core::policy::Decision::Generate { method, uv_set, .. } => {
-                format!("generate {method} from TEXCOORD_{uv_set}")
-            }
-            tbn_core::policy::Decision::NotNeeded { .. } => "none needed".to_owned(),
-            tbn_core::policy::Decision::Impossible { .. } => "impossible".to_owned(),
-        };
-        writeln!(out, "    tangents: {action} ({})", p.decision.reason())?;
-        if p.uv_sets > 0 {
-            writeln!(
-                out,
-                "    TEXCOORD_{}: {} seam edges, {} islands ({} mirrored, {} mirror edges), {} flipped triangles; {} split vertices",
-                p.uv_set,
-                p.uv_seam_edges,
-                p.islands.count,
-                p.islands.mirrored,
-                p.islands.mirror_edges,
-                p.islands.flipped_triangles,
-                p.split_vertices
-            )?;
-        }
-        writeln!(
-            out,
-            "    geometry: {} boundary edges, {} non-manifold edges, {} degenerate and {} zero-UV-area triangles",
-            p.boundary_edges,
-            p.non_manifold_edges,
-            p.degenerate_triangles,
-            p.zero_uv_area_triangles
-        )?;
-        if let Some(s) = &p.stored_tangents {
-            write!(
-                out,
-                "    stored tangents: {} with w = -1, max |T·N| {:.4}, {} mixed-w triangles",
-                s.negative_w, s.max_abs_dot_normal, s.mixed_w_triangles
-            )?;
-            if let Some(m) = &s.vs_mikktspace {
-                write!(
-                    out,
-                    "; vs MikkTSpace: w agrees on {:.2} %, angle median {:.4}° p99 {:.4}° max {:.4}°",
-                    100.0 * (m.corners - m.w_mismatches) as f64 / m.corners.max(1) as f64,
-                    m.median_deg,
-                    m.p99_deg,
-                    m.max_deg
-                )?;
-            }
-            writeln!(out)?;
-        }
+        print_primitive(p, out)?;
         for f in &p.findings {
-            let level = match f.severity {
-                Severity::Warning => "warning",
-                Severity::Error => "error",
-            };
-            let elements = if f.elements.is_empty() {
-                String::new()
-            } else {
-                format!(
-                    " [{}{}]",
-                    f.elements
-                        .indices()
-                        .iter()
-                        .map(u32::to_string)
-                        .collect::<Vec<_>>()
-                        .join(", "),
-                    if f.elements.indices().len() == diagnostics::MAX_LISTED {
-                        ", …"
-                    } else {
-                        ""
-                    }
-                )
-            };
-            writeln!(out, "    {level}[{}]: {}{elements}", f.code, f.message)?;
+            print_finding(f, out)?;
         }
     }
     for s in &r.skipped {
@@ -216,4 +123,100 @@ fn print_text(r: &FileReport, out: &mut impl Write) -> std::io::Result<()> {
             plural(r.findings, "finding")
         }
     )
+}
+
+/// A primitive's summary lines: counts, the tangent decision, the UV layout, the geometry
+/// and the stored-tangent lint.
+fn print_primitive(p: &PrimitiveDiagnostics, out: &mut impl Write) -> std::io::Result<()> {
+    let name = p
+        .name
+        .as_deref()
+        .map(|n| format!(" '{n}'"))
+        .unwrap_or_default();
+    writeln!(
+        out,
+        "  mesh {}{name} primitive {}: {}, {}, {}{}{}",
+        p.mesh,
+        p.primitive,
+        plural(p.vertex_count, "vertex"),
+        plural(p.triangle_count, "triangle"),
+        plural(p.uv_sets, "UV set"),
+        if p.normal_texture {
+            ", normal texture"
+        } else {
+            ""
+        },
+        if p.normals_reconstructed {
+            ", normals reconstructed"
+        } else {
+            ""
+        },
+    )?;
+    let action = match &p.decision {
+        tbn_core::policy::Decision::KeepStored { .. } => "keep stored".to_owned(),
+        tbn_core::policy::Decision::Generate { method, uv_set, .. } => {
+            format!("generate {method} from TEXCOORD_{uv_set}")
+        }
+        tbn_core::policy::Decision::NotNeeded { .. } => "none needed".to_owned(),
+        tbn_core::policy::Decision::Impossible { .. } => "impossible".to_owned(),
+    };
+    writeln!(out, "    tangents: {action} ({})", p.decision.reason())?;
+    if p.uv_sets > 0 {
+        writeln!(
+            out,
+            "    TEXCOORD_{}: {} seam edges, {} islands ({} mirrored, {} mirror edges), {} flipped triangles; {} split vertices",
+            p.uv_set,
+            p.uv_seam_edges,
+            p.islands.count,
+            p.islands.mirrored,
+            p.islands.mirror_edges,
+            p.islands.flipped_triangles,
+            p.split_vertices
+        )?;
+    }
+    writeln!(
+        out,
+        "    geometry: {} boundary edges, {} non-manifold edges, {} degenerate and {} zero-UV-area triangles",
+        p.boundary_edges, p.non_manifold_edges, p.degenerate_triangles, p.zero_uv_area_triangles
+    )?;
+    if let Some(s) = &p.stored_tangents {
+        write!(
+            out,
+            "    stored tangents: {} with w = -1, max |T·N| {:.4}, {} mixed-w triangles",
+            s.negative_w, s.max_abs_dot_normal, s.mixed_w_triangles
+        )?;
+        if let Some(m) = &s.vs_mikktspace {
+            write!(
+                out,
+                "; vs MikkTSpace: w agrees on {:.2} %, angle median {:.4}° p99 {:.4}° max {:.4}°",
+                100.0 * (m.corners - m.w_mismatches) as f64 / m.corners.max(1) as f64,
+                m.median_deg,
+                m.p99_deg,
+                m.max_deg
+            )?;
+        }
+        writeln!(out)?;
+    }
+    Ok(())
+}
+
+/// One finding: its level, code, message and the elements it names.
+fn print_finding(f: &diagnostics::Finding, out: &mut impl Write) -> std::io::Result<()> {
+    let level = match f.severity {
+        Severity::Warning => "warning",
+        Severity::Error => "error",
+    };
+    let listed = f.elements.indices();
+    let elements = if listed.is_empty() {
+        String::new()
+    } else {
+        let more = if listed.len() == diagnostics::MAX_LISTED {
+            ", …"
+        } else {
+            ""
+        };
+        let list: Vec<String> = listed.iter().map(u32::to_string).collect();
+        format!(" [{}{more}]", list.join(", "))
+    };
+    writeln!(out, "    {level}[{}]: {}{elements}", f.code, f.message)
 }

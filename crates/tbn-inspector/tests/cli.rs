@@ -17,7 +17,7 @@ fn stdout(o: &Output) -> String {
 }
 
 fn assets() -> Option<PathBuf> {
-    tbn_core::shared_assets::dir_or_skip()
+    tbn_test_assets::dir_or_skip()
 }
 
 /// A scratch folder for hand-made input files.
@@ -106,7 +106,7 @@ fn tangents_json_shape() {
 #[test]
 fn check_json_snapshots_of_every_asset() {
     let Some(dir) = assets() else { return };
-    for file in tbn_core::shared_assets::FILES {
+    for file in tbn_test_assets::FILES {
         let o = tbn(&["check", "--json", file], &dir);
         assert!(matches!(o.status.code(), Some(0 | 1)), "{file}: {o:?}");
         let name = file.rsplit('/').next().unwrap_or(file).replace(' ', "_");

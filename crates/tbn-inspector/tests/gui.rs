@@ -211,7 +211,7 @@ fn opening_a_missing_file_reports_it_and_keeps_the_scene() {
 
 #[test]
 fn shared_assets_open_in_the_background_and_remember_the_file() {
-    let Some(dir) = tbn_core::shared_assets::dir_or_skip() else {
+    let Some(dir) = tbn_test_assets::dir_or_skip() else {
         return;
     };
     let file = dir.join("NormalTangentMirrorTest/glTF-Binary/NormalTangentMirrorTest.glb");
@@ -249,7 +249,7 @@ fn shared_assets_open_in_the_background_and_remember_the_file() {
 /// without an error; ToyCar's normal map gets the mixed-convention hint.
 #[test]
 fn every_shared_asset_opens_with_its_texture_panel() {
-    let Some(dir) = tbn_core::shared_assets::dir_or_skip() else {
+    let Some(dir) = tbn_test_assets::dir_or_skip() else {
         return;
     };
     let settings = Settings {
@@ -261,7 +261,7 @@ fn every_shared_asset_opens_with_its_texture_panel() {
         return;
     };
     settle(&mut h);
-    for file in tbn_core::shared_assets::FILES {
+    for file in tbn_test_assets::FILES {
         let path = dir.join(file);
         let t0 = std::time::Instant::now();
         let ctx = h.ctx.clone();
@@ -326,7 +326,7 @@ fn a_dropped_png_becomes_the_normal_map_and_a_dropped_model_opens() {
         "the dropped flat map is shown"
     );
     // A model dropped next opens in the background.
-    if let Some(assets) = tbn_core::shared_assets::dir_or_skip() {
+    if let Some(assets) = tbn_test_assets::dir_or_skip() {
         let cube = assets.join("LearnWgpuCube/cube.obj");
         h.input_mut()
             .dropped_files

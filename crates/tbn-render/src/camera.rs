@@ -14,6 +14,7 @@ pub struct Bounds {
 
 impl Bounds {
     /// Bounds of a set of points (a unit cube at the origin when empty).
+    #[must_use]
     pub fn of(points: impl IntoIterator<Item = Vec3>) -> Self {
         let mut min = Vec3::splat(f32::INFINITY);
         let mut max = Vec3::splat(f32::NEG_INFINITY);
@@ -31,11 +32,13 @@ impl Bounds {
     }
 
     /// Centre.
+    #[must_use]
     pub fn center(&self) -> Vec3 {
         (self.min + self.max) * 0.5
     }
 
     /// Radius of the bounding sphere around the centre (at least a tiny positive value).
+    #[must_use]
     pub fn radius(&self) -> f32 {
         ((self.max - self.min).length() * 0.5).max(1e-6)
     }
@@ -77,6 +80,7 @@ impl Camera {
     /// An orbit camera around the bounds' centre: `yaw` around +Y and `pitch` above the
     /// horizon (radians, yaw 0 looks along −Z from +Z), at `distance` bounding radii, with a
     /// 45° vertical field of view (a distance of 2.7 radii fits the bounding sphere).
+    #[must_use]
     pub fn orbit(bounds: Bounds, yaw: f32, pitch: f32, distance: f32) -> Self {
         let r = bounds.radius();
         let dir = Vec3::new(
@@ -98,6 +102,7 @@ impl Camera {
     }
 
     /// Looking along −Z at the bounds from the front, orthographic, fitted to them.
+    #[must_use]
     pub fn front_ortho(bounds: Bounds) -> Self {
         let r = bounds.radius();
         Camera {
@@ -111,11 +116,13 @@ impl Camera {
     }
 
     /// World-to-view matrix (right-handed, the eye looks along −Z).
+    #[must_use]
     pub fn view(&self) -> Mat4 {
         glam::camera::rh::view::look_at_mat4(self.eye, self.target, self.up)
     }
 
     /// View-to-clip matrix for wgpu's depth range 0..1.
+    #[must_use]
     pub fn projection(&self, aspect: f32) -> Mat4 {
         use glam::camera::rh::proj::directx;
         match self.projection {

@@ -9,6 +9,7 @@ use crate::options::LineOptions;
 pub(crate) const LINE_VERTEX_BYTES: u64 = 28;
 
 /// The T/B/N line vertices (position, colour) of one primitive's frames.
+#[must_use]
 pub fn line_vertices(
     frames: &[(Vec3, Vec3, Vec4)],
     options: &LineOptions,

@@ -47,6 +47,7 @@ impl View {
     ];
 
     /// The CLI name.
+    #[must_use]
     pub fn name(self) -> &'static str {
         match self {
             View::Lit => "lit",
@@ -70,6 +71,7 @@ impl View {
     }
 
     /// Whether the view reads tangents (so every primitive gets them, normal map or not).
+    #[must_use]
     pub fn needs_tangents(self) -> bool {
         matches!(
             self,

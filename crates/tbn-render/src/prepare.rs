@@ -73,6 +73,7 @@ impl Placed {
     /// Whether both sides are drawn and lit. glTF: `doubleSided` (false on the default
     /// material) says so; OBJ and generated scenes say nothing of sidedness, so every
     /// face of theirs is drawn and lit from both sides.
+    #[must_use]
     pub fn double_sided(&self, scene: &Scene) -> bool {
         let gltf = matches!(scene.format, SourceFormat::Gltf | SourceFormat::Glb);
         let material = self
@@ -84,6 +85,7 @@ impl Placed {
     /// The winding of front faces on screen. glTF 2.0, "Instantiation": "the determinant of
     /// the node's global transform defines the winding order": counter-clockwise when it is
     /// positive, clockwise when a mirroring transform makes it negative.
+    #[must_use]
     pub fn front_face(&self) -> wgpu::FrontFace {
         if self.transform.determinant() < 0.0 {
             wgpu::FrontFace::Cw
@@ -96,6 +98,7 @@ impl Placed {
     /// triangles taken as front, when [`crate::RenderOptions::cull_back_faces`] is on: the
     /// back faces of single-sided glTF materials ([`Placed::double_sided`]), which a
     /// mirroring placement turns into the counter-clockwise ones ([`Placed::front_face`]).
+    #[must_use]
     pub fn cull_face(&self, scene: &Scene) -> Option<wgpu::Face> {
         (!self.double_sided(scene)).then(|| match self.front_face() {
             wgpu::FrontFace::Cw => wgpu::Face::Front,
@@ -106,6 +109,7 @@ impl Placed {
 
 /// The placed primitives of a scene in upload order: every instance's mesh primitives, or
 /// every mesh at the origin when the scene has no instances.
+#[must_use]
 pub fn placed_primitives(scene: &Scene) -> Vec<Placed> {
     let instances: Vec<(usize, Mat4)> = if scene.instances.is_empty() {
         (0..scene.meshes.len())

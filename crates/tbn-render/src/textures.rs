@@ -37,6 +37,7 @@ fn is_16_bit(img: &DynamicImage) -> bool {
 
 /// A base colour texture: sRGB 8-bit with box-filtered mips (filtered in the stored
 /// encoding, which is the usual approximation).
+#[must_use]
 pub fn base_color(img: &DynamicImage) -> TextureData {
     let rgba = img.to_rgba8();
     let (w, h) = rgba.dimensions();
@@ -81,6 +82,7 @@ fn decode(rgb: [f32; 3], two_channel: bool) -> Vec3 {
 ///
 /// `two_channel`: the map stores x and y only (z is rebuilt), so the mips average
 /// (x, y, √(1 − x² − y²)) rather than whatever the blue channel holds.
+#[must_use]
 pub fn normal_map(img: &DynamicImage, two_channel: bool) -> TextureData {
     let (w, h) = img.dimensions();
     let wide = is_16_bit(img);
@@ -148,6 +150,7 @@ pub fn normal_map(img: &DynamicImage, two_channel: bool) -> TextureData {
 }
 
 /// A 1×1 texture of one RGBA8 colour.
+#[must_use]
 pub fn solid(rgba: [u8; 4], format: wgpu::TextureFormat) -> TextureData {
     TextureData {
         width: 1,

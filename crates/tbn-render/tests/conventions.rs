@@ -31,10 +31,9 @@ fn square(uvs: [Vec2; 4], convention: UvConvention) -> Primitive {
         ],
         normals: vec![Vec3::Z; 4],
         uv_sets: vec![uvs.to_vec()],
-        uv_convention: convention,
         indices: vec![0, 1, 2, 0, 2, 3],
         material: Some(0),
-        ..Default::default()
+        ..Primitive::empty(convention)
     }
 }
 

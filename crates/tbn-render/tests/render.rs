@@ -37,10 +37,9 @@ fn quad_scene(normal: Option<Vec3>, green_down: bool) -> Scene {
             Vec2::new(1.0, 0.0),
             Vec2::new(0.0, 0.0),
         ]],
-        uv_convention: UvConvention::TopLeft,
         indices: vec![0, 1, 2, 0, 2, 3],
         material: Some(0),
-        ..Default::default()
+        ..Primitive::empty(UvConvention::TopLeft)
     };
     let mut scene = Scene::from_primitive(primitive);
     let mut material = Material {

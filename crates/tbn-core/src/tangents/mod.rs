@@ -11,6 +11,7 @@
 //! degenerate or non-finite input) it falls back to [`basis::frame_from_normal`] and
 //! counts the corner in [`TangentReport::fallback_corners`].
 
+mod assemble;
 pub mod basis;
 pub mod face_derivatives;
 pub mod lengyel;
@@ -22,8 +23,10 @@ mod vector;
 
 use glam::{Vec2, Vec3, Vec4};
 
+pub(crate) use assemble::{frames_from, frames_per_vertex};
+
 use crate::error::{MeshError, TangentError};
-use crate::mesh::Primitive;
+use crate::mesh::{MeshView, Primitive};
 
 /// How Lengyel's method weights each face's contribution at a vertex.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
@@ -319,40 +322,29 @@ fn rescale_positions(positions: &[Vec3]) -> (std::borrow::Cow<'_, [Vec3]>, i32) 
 }
 
 impl<'a> Prepared<'a> {
-    fn new(
-        primitive: &'a Primitive,
-        options: &TangentOptions,
-        rescale: bool,
-    ) -> Result<Self, TangentError> {
-        primitive.validate()?;
-        let uvs = if options.method.needs_uvs() {
-            let set = primitive
-                .uvs(options.uv_set)
-                .ok_or(TangentError::MissingUvSet {
-                    set: options.uv_set,
-                    available: primitive.uv_sets.len(),
-                })?;
-            let conv = primitive.uv_convention;
-            set.iter().map(|&uv| conv.to_v_up(uv)).collect()
+    /// Checks `mesh` and moves its UVs to the v-up convention the methods work in;
+    /// `rescale` brings far-out position scales into range (see `rescale_positions`).
+    fn new(mesh: MeshView<'a>, method: TangentMethod, rescale: bool) -> Result<Self, TangentError> {
+        mesh.validate()?;
+        let uvs = if method.needs_uvs() {
+            let conv = mesh.uv_convention;
+            mesh.uvs.iter().map(|&uv| conv.to_v_up(uv)).collect()
         } else {
             Vec::new()
         };
         let (positions, position_scale_exponent) = if rescale {
-            rescale_positions(&primitive.positions)
+            rescale_positions(mesh.positions)
         } else {
-            (
-                std::borrow::Cow::Borrowed(primitive.positions.as_slice()),
-                0,
-            )
+            (std::borrow::Cow::Borrowed(mesh.positions), 0)
         };
         let all_finite = positions.iter().all(|p| p.is_finite())
-            && primitive.normals.iter().all(|n| n.is_finite())
+            && mesh.normals.iter().all(|n| n.is_finite())
             && uvs.iter().all(|uv: &Vec2| uv.is_finite());
         Ok(Prepared {
             positions,
-            normals: &primitive.normals,
+            normals: mesh.normals,
             uvs,
-            indices: &primitive.indices,
+            indices: mesh.indices,
             position_scale_exponent,
             all_finite,
         })
@@ -375,28 +367,79 @@ impl<'a> Prepared<'a> {
 /// Needs: a primitive that passes [`Primitive::validate`]; for every method but
 /// [`TangentMethod::Basis`], the UV set `options.uv_set`. Non-finite values and degenerate
 /// triangles are allowed and handled as documented at each method.
+///
+/// # Errors
+/// An invalid primitive, a missing UV set, or a method whose feature is off.
 pub fn generate(
     primitive: &Primitive,
     options: &TangentOptions,
 ) -> Result<TangentFrames, TangentError> {
-    match options.method {
+    primitive.validate()?;
+    if options.method.needs_uvs() && primitive.uvs(options.uv_set).is_none() {
+        return Err(TangentError::MissingUvSet {
+            set: options.uv_set,
+            available: primitive.uv_sets.len(),
+        });
+    }
+    generate_view(
+        primitive.view(options.uv_set),
+        options.method,
+        options.precision,
+    )
+}
+
+/// Computes tangent frames for a mesh in buffers the caller owns, such as a bevy or wgpu
+/// mesh's vertex streams:
+///
+/// ```
+/// # use glam::{Vec2, Vec3};
+/// use tbn_core::{MeshView, Precision, TangentMethod, UvConvention};
+/// # let positions = [Vec3::ZERO, Vec3::X, Vec3::Y];
+/// # let normals = [Vec3::Z; 3];
+/// # let uvs = [Vec2::new(0.0, 1.0), Vec2::new(1.0, 1.0), Vec2::ZERO];
+/// # let indices = [0, 1, 2];
+/// let mesh = MeshView { positions: &positions, normals: &normals, uvs: &uvs, indices: &indices, uv_convention: UvConvention::TopLeft };
+/// let frames = tbn_core::generate_view(mesh, TangentMethod::MikkTSpace, Precision::F32)?;
+/// let (tangents, indices) = (frames.tangents, frames.indices); // split where corners disagree
+/// # assert_eq!(tangents[0], glam::Vec4::new(1.0, 0.0, 0.0, 1.0));
+/// # Ok::<(), tbn_core::TangentError>(())
+/// ```
+///
+/// Expand the other vertex streams to the output vertices with
+/// [`TangentFrames::expand`]. The UVs are `mesh.uvs` (empty for [`TangentMethod::Basis`]).
+///
+/// # Errors
+/// Counts or indices that do not fit ([`MeshView::validate`]), missing UVs for a method
+/// that needs them, or a method whose feature is off.
+pub fn generate_view(
+    mesh: MeshView<'_>,
+    method: TangentMethod,
+    precision: Precision,
+) -> Result<TangentFrames, TangentError> {
+    if method.needs_uvs() && mesh.uvs.len() != mesh.positions.len() {
+        return Err(TangentError::MissingUvSet {
+            set: 0,
+            available: usize::from(!mesh.uvs.is_empty()),
+        });
+    }
+    match method {
         TangentMethod::Seed => {
-            let input = Prepared::new(primitive, options, true)?;
-            Ok(seed::generate(&input, options.precision))
+            let input = Prepared::new(mesh, method, true)?;
+            Ok(seed::generate(&input, precision))
         }
         TangentMethod::Lengyel(weighting) => {
-            let input = Prepared::new(primitive, options, true)?;
-            Ok(lengyel::generate(&input, weighting, options.precision))
+            let input = Prepared::new(mesh, method, true)?;
+            Ok(lengyel::generate(&input, weighting, precision))
         }
         TangentMethod::MikkTSpace => {
-            let input = Prepared::new(primitive, options, true)?;
+            let input = Prepared::new(mesh, method, true)?;
             Ok(mikktspace::generate(&input))
         }
         TangentMethod::MikkTSpaceReference => {
             #[cfg(feature = "reference")]
             {
                 // No rescaling: users of the reference want the C implementation's exact bits.
-                let input = Prepared::new(primitive, options, false)?;
+                let input = Prepared::new(mesh, method, false)?;
                 Ok(mikktspace_reference::generate(&input))
             }
             #[cfg(not(feature = "reference"))]
@@ -406,138 +449,9 @@ pub fn generate(
             })
         }
         TangentMethod::Basis => {
-            let input = Prepared::new(primitive, options, false)?;
+            let input = Prepared::new(mesh, method, false)?;
             Ok(basis::generate(&input))
         }
-    }
-}
-
-/// Builds [`TangentFrames`] from one frame per vertex, for methods that never split:
-/// the index list is the input's, and missing or non-finite frames fall back.
-pub(crate) fn frames_per_vertex(
-    method: TangentMethod,
-    input: &Prepared<'_>,
-    frames: Vec<Option<Vec4>>,
-    mut report: TangentReport,
-) -> TangentFrames {
-    let vertex_count = input.positions.len();
-    let mut used = vec![0u32; vertex_count];
-    for &v in input.indices {
-        used[v as usize] += 1;
-    }
-    let tangents = frames
-        .into_iter()
-        .enumerate()
-        .map(|(v, f)| {
-            if used[v] == 0 {
-                report.unreferenced_vertices += 1;
-                return basis::frame_from_normal(input.normals[v]);
-            }
-            match f.filter(|f| f.is_finite() && f.truncate().length_squared() > 0.0) {
-                Some(f) => f,
-                None => {
-                    report.fallback_corners += used[v] as usize;
-                    basis::frame_from_normal(input.normals[v])
-                }
-            }
-        })
-        .collect::<Vec<_>>();
-    report.position_scale_exponent = input.position_scale_exponent;
-    TangentFrames {
-        method,
-        tangents,
-        source_vertex: (0..vertex_count as u32).collect(),
-        indices: input.indices.to_vec(),
-        vertex_count,
-        split_vertices: 0,
-        report,
-    }
-}
-
-/// Builds [`TangentFrames`] from one frame per corner (`frame_of(c)` for corner `c`, `None`
-/// where the method has none), splitting vertices whose corners disagree (bitwise) and
-/// replacing any missing, non-finite or zero frame by the basis fallback.
-pub(crate) fn frames_from(
-    method: TangentMethod,
-    input: &Prepared<'_>,
-    frame_of: impl Fn(usize) -> Option<Vec4>,
-    mut report: TangentReport,
-) -> TangentFrames {
-    let vertex_count = input.positions.len();
-    const UNSET: u32 = u32::MAX;
-    let mut tangents = vec![Vec4::ZERO; vertex_count];
-    let mut assigned = vec![false; vertex_count];
-    let mut source_vertex: Vec<u32> = (0..vertex_count as u32).collect();
-    // Chain of copies per output vertex, so each original vertex's variants are found fast.
-    let mut next_copy = vec![UNSET; vertex_count];
-    let mut indices = Vec::with_capacity(input.indices.len());
-    let mut split_vertices = 0;
-    let same = |a: Vec4, b: Vec4| a.to_array().map(f32::to_bits) == b.to_array().map(f32::to_bits);
-
-    for (c, &v) in input.indices.iter().enumerate() {
-        let v = v as usize;
-        let frame = match frame_of(c) {
-            Some(f) if f.is_finite() && f.truncate().length_squared() > 0.0 => {
-                let t = f.truncate();
-                let l2 = t.length_squared();
-                // Methods return unit vectors; renormalise only what rounding pushed off.
-                let t = if (l2 - 1.0).abs() > 1e-6 {
-                    t / l2.sqrt()
-                } else {
-                    t
-                };
-                Vec4::from((t, if f.w < 0.0 { -1.0 } else { 1.0 }))
-            }
-            _ => {
-                report.fallback_corners += 1;
-                basis::frame_from_normal(input.normals[v])
-            }
-        };
-        if !assigned[v] {
-            assigned[v] = true;
-            tangents[v] = frame;
-            indices.push(v as u32);
-            continue;
-        }
-        if same(tangents[v], frame) {
-            indices.push(v as u32);
-            continue;
-        }
-        let mut at = v;
-        let out = loop {
-            if next_copy[at] == UNSET {
-                if at == v {
-                    split_vertices += 1;
-                }
-                let new = tangents.len();
-                tangents.push(frame);
-                source_vertex.push(v as u32);
-                next_copy.push(UNSET);
-                next_copy[at] = new as u32;
-                break new;
-            }
-            at = next_copy[at] as usize;
-            if same(tangents[at], frame) {
-                break at;
-            }
-        };
-        indices.push(out as u32);
-    }
-    for v in 0..vertex_count {
-        if !assigned[v] {
-            report.unreferenced_vertices += 1;
-            tangents[v] = basis::frame_from_normal(input.normals[v]);
-        }
-    }
-    report.position_scale_exponent = input.position_scale_exponent;
-    TangentFrames {
-        method,
-        tangents,
-        source_vertex,
-        indices,
-        vertex_count,
-        split_vertices,
-        report,
     }
 }
 

@@ -230,9 +230,9 @@ pub fn random_mesh(rng: &mut Rng, adversarial: bool) -> Primitive {
     primitive(positions, normals, uvs, indices)
 }
 
-/// The shared assets folder, or `None` after a notice ([`tbn_core::shared_assets::dir_or_skip`]).
+/// The shared assets folder, or `None` after a notice ([`tbn_test_assets::dir_or_skip`]).
 pub fn assets() -> Option<PathBuf> {
-    tbn_core::shared_assets::dir_or_skip()
+    tbn_test_assets::dir_or_skip()
 }
 
 /// Two unit quads facing +Z sharing the edge x = 1; the right one mirrors u (u runs 1 → 0

@@ -8,7 +8,7 @@ use eframe::egui;
 use eframe::egui_wgpu::{self, RenderState};
 use eframe::wgpu;
 
-const SHADER: &str = include_str!("../../../../shaders/blit.wgsl");
+const SHADER: &str = include_str!("../../shaders/blit.wgsl");
 
 /// Which target a callback shows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

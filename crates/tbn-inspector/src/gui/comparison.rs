@@ -231,7 +231,7 @@ mod tests {
             uv_sets: vec![set0, set1],
             indices: vec![0, 1, 2, 0, 2, 3],
             material: Some(0),
-            ..Default::default()
+            ..tbn_core::Primitive::empty(tbn_core::UvConvention::TopLeft)
         };
         let mut scene = Scene::from_primitive(prim);
         scene.images.push(tbn_core::Image {

@@ -329,7 +329,7 @@ mod tests {
             normals: vec![Vec3::Z; 3],
             indices: vec![0, 1, 2],
             material: Some(0),
-            ..Default::default()
+            ..tbn_core::Primitive::empty(tbn_core::UvConvention::TopLeft)
         };
         let mut scene = Scene::from_primitive(prim);
         scene.format = tbn_core::SourceFormat::Gltf;

@@ -379,8 +379,7 @@ mod tests {
             normals: vec![Vec3::Z; 4],
             uv_sets: vec![uvs],
             indices: vec![0, 1, 2, 0, 2, 3],
-            uv_convention: convention,
-            ..Default::default()
+            ..tbn_core::Primitive::empty(convention)
         }
     }
 

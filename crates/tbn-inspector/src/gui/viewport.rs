@@ -127,6 +127,20 @@ fn fit_target(
     true
 }
 
+/// The note shown while the 3D view has nothing to draw.
+fn waiting(ui: &mut egui::Ui, failed: bool, job: Option<String>) {
+    if failed {
+        ui.label("This scene could not be prepared for drawing (the error is above).");
+        return;
+    }
+    ui.centered_and_justified(|ui| {
+        ui.horizontal(|ui| {
+            ui.spinner();
+            ui.label(job.unwrap_or_else(|| "waiting for the scene".to_owned()));
+        });
+    });
+}
+
 /// Projects a world point to the screen rectangle; `None` behind the camera.
 fn project(view_proj: Mat4, rect: egui::Rect, p: Vec3) -> Option<egui::Pos2> {
     let clip = view_proj * p.extend(1.0);
@@ -209,6 +223,27 @@ impl Inspector {
         }
         self.update_upload(ui.ctx());
         let size = ui.available_size();
+        let Some((camera, options)) = self.render_3d(ui, state, size) else {
+            return;
+        };
+        let response = ui.allocate_response(size, egui::Sense::click_and_drag());
+        response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Image, true, "3D view"));
+        let rect = response.rect;
+        self.composite_3d(ui, rect, &options);
+        let view_proj = camera.projection(rect.width() / rect.height().max(1.0)) * camera.view();
+        self.outline_3d(ui, rect, view_proj);
+        self.input_3d(ui, &response, &camera, view_proj);
+    }
+
+    /// Renders the 3D view into its targets when something it depends on changed; the
+    /// camera and options it was drawn with, or `None` (and a note) while there is no
+    /// upload of the shown scene.
+    fn render_3d(
+        &mut self,
+        ui: &mut egui::Ui,
+        state: &RenderState,
+        size: egui::Vec2,
+    ) -> Option<(Camera, RenderOptions)> {
         let ppp = ui.ctx().pixels_per_point();
         let (w, h) = (
             ((size.x * ppp) as u32).clamp(16, 8192),
@@ -225,25 +260,13 @@ impl Inspector {
         });
         let generation = self.generation;
         let failed = self.failed_upload == Some(self.upload_key());
-        let Some(vp) = &mut self.viewport else { return };
+        let vp = self.viewport.as_mut()?;
         // Only an upload of the scene shown now (an older one stays while another view of
         // the same scene is prepared).
-        let Some((_, gpu)) = vp.gpu.as_ref().filter(|(k, _)| k.generation == generation) else {
-            if failed {
-                ui.label("This scene could not be prepared for drawing (the error is above).");
-                return;
-            }
-            ui.centered_and_justified(|ui| {
-                ui.horizontal(|ui| {
-                    ui.spinner();
-                    ui.label(
-                        vp.job
-                            .label()
-                            .unwrap_or_else(|| "waiting for the scene".to_owned()),
-                    );
-                });
-            });
-            return;
+        let Some((upload, gpu)) = vp.gpu.as_ref().filter(|(k, _)| k.generation == generation)
+        else {
+            waiting(ui, failed, vp.job.label());
+            return None;
         };
         let mut resized = fit_target(&mut vp.target, blit::Slot::Main, &vp.renderer, state, w, h);
         if live_compare {
@@ -264,34 +287,39 @@ impl Inspector {
                 .clamp(0.001, 180.0),
             ..Default::default()
         };
-        let (Some(upload), Some(target)) = (vp.gpu.as_ref().map(|g| g.0), &vp.target) else {
-            return;
-        };
         let drawn = Drawn {
             view,
-            upload,
+            upload: *upload,
             camera,
             options,
             size: (w, h),
         };
         // Re-render only when something the picture depends on changed (on a software
         // rasteriser a frame of a large asset costs tens of milliseconds).
-        let redraw = resized || vp.drawn != Some(drawn);
-        if redraw {
-            vp.renderer.render(gpu, &camera, &options, target);
-        }
-        let response = ui.allocate_response(size, egui::Sense::click_and_drag());
-        response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Image, true, "3D view"));
-        let rect = response.rect;
-        let clip = ui.clip_rect().intersect(rect);
-        if live_compare && let Some(flat) = &vp.flat {
-            if redraw {
+        if resized || vp.drawn != Some(drawn) {
+            if let Some(target) = &vp.target {
+                vp.renderer.render(gpu, &camera, &options, target);
+            }
+            if live_compare && let Some(flat) = &vp.flat {
                 let flat_options = RenderOptions {
                     view: View::LitFlat,
                     ..options
                 };
                 vp.renderer.render(gpu, &camera, &flat_options, flat);
             }
+            vp.drawn = Some(drawn);
+        }
+        Some((camera, options))
+    }
+
+    /// Paints the rendered targets into `rect`: split at the line in the live comparison,
+    /// with the heat scale's legend in the method-diff view.
+    fn composite_3d(&self, ui: &egui::Ui, rect: egui::Rect, options: &RenderOptions) {
+        let clip = ui.clip_rect().intersect(rect);
+        let white = egui::Color32::WHITE;
+        let font = egui::FontId::proportional(13.0);
+        let corner = rect.left_top() + egui::vec2(8.0, 8.0);
+        if self.settings.view == View::Compare {
             let x = rect.left() + rect.width() * self.settings.split;
             let left = egui::Rect::from_min_max(rect.min, egui::pos2(x, rect.max.y));
             let right = egui::Rect::from_min_max(egui::pos2(x, rect.min.y), rect.max);
@@ -301,41 +329,39 @@ impl Inspector {
                 [egui::pos2(x, rect.top()), egui::pos2(x, rect.bottom())],
                 egui::Stroke::new(2.0, egui::Color32::from_rgb(240, 240, 240)),
             );
-            let font = egui::FontId::proportional(13.0);
-            ui.painter().text(
-                rect.left_top() + egui::vec2(8.0, 8.0),
+            let p = ui.painter();
+            p.text(
+                corner,
                 egui::Align2::LEFT_TOP,
                 "without normal map",
                 font.clone(),
-                egui::Color32::WHITE,
+                white,
             );
-            ui.painter().text(
-                rect.right_top() + egui::vec2(-8.0, 8.0),
+            let right_top = rect.right_top() + egui::vec2(-8.0, 8.0);
+            p.text(
+                right_top,
                 egui::Align2::RIGHT_TOP,
                 "with normal map",
-                font,
-                egui::Color32::WHITE,
+                font.clone(),
+                white,
             );
         } else {
             blit::paint(ui, blit::Slot::Main, rect, clip);
         }
-        vp.drawn = Some(drawn);
-        if view == View::MethodDiff {
-            ui.painter().text(
-                rect.left_top() + egui::vec2(8.0, 8.0),
-                egui::Align2::LEFT_TOP,
-                format!(
-                    "angle of {} to {}: black 0°, then red, yellow, white at {:.3}° and above; w differs = 180°",
-                    super::comparison::method_name(self.settings.cmp_a),
-                    super::comparison::method_name(Some(self.settings.cmp_b)),
-                    options.diff_max_deg
-                ),
-                egui::FontId::proportional(13.0),
-                egui::Color32::WHITE,
+        if self.settings.view == View::MethodDiff {
+            let legend = format!(
+                "angle of {} to {}: black 0°, then red, yellow, white at {:.3}° and above; w differs = 180°",
+                super::comparison::method_name(self.settings.cmp_a),
+                super::comparison::method_name(Some(self.settings.cmp_b)),
+                options.diff_max_deg
             );
+            ui.painter()
+                .text(corner, egui::Align2::LEFT_TOP, legend, font, white);
         }
-        let view_proj = camera.projection(rect.width() / rect.height().max(1.0)) * camera.view();
-        // The picked triangle and the framed diagnostics' elements, outlined.
+    }
+
+    /// The picked triangle and the framed diagnostics' elements, outlined.
+    fn outline_3d(&self, ui: &egui::Ui, rect: egui::Rect, view_proj: Mat4) {
         let painter = ui.painter_at(rect);
         let outline = |tri: [Vec3; 3], colour: egui::Color32| {
             let p = tri.map(|x| project(view_proj, rect, x));
@@ -352,10 +378,21 @@ impl Inspector {
         if let Some(pick) = &self.pick {
             outline(pick.corners, egui::Color32::from_rgb(0, 230, 255));
         }
-        // Dragging near the split line moves it; elsewhere the left button orbits and the
-        // right or middle button (or shift + left) pans.
+    }
+
+    /// Dragging near the split line moves it; elsewhere the left button orbits and the
+    /// right or middle button (or shift + left) pans; the wheel zooms; a double-click fits
+    /// and a click picks.
+    fn input_3d(
+        &mut self,
+        ui: &egui::Ui,
+        response: &egui::Response,
+        camera: &Camera,
+        view_proj: Mat4,
+    ) {
+        let rect = response.rect;
         if response.drag_started()
-            && live_compare
+            && self.settings.view == View::Compare
             && let Some(p) = response.interact_pointer_pos()
         {
             self.dragging_split =

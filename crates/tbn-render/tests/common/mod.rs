@@ -57,7 +57,7 @@ pub fn diff(a: &RgbaImage, b: &RgbaImage, tol: u8) -> (u8, f64, f64) {
 
 /// The shared third-party assets, or `None` after a notice.
 pub fn assets() -> Option<PathBuf> {
-    tbn_core::shared_assets::dir_or_skip()
+    tbn_test_assets::dir_or_skip()
 }
 
 /// An orthographic view along −Z of a world rectangle in the XY plane, with the pixel

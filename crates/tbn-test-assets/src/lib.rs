@@ -1,6 +1,9 @@
+//! # tbn-test-assets
+//!
 //! Where the project's shared third-party test assets live: `$TBN_ASSETS`, else
 //! `../shared/assets` beside the repository root. Used by the tests and the benchmark of
-//! every crate; meaningful only in a checkout of the repository.
+//! every crate; meaningful only in a checkout of the repository, so it is not published
+//! and the published crates take it as a dev-dependency only.
 
 use std::path::PathBuf;
 
@@ -19,7 +22,8 @@ pub fn dir() -> Result<PathBuf, PathBuf> {
 }
 
 /// The assets folder for a test that skips without it: `None` after printing a notice
-/// (to stderr) that names the folder looked at.
+/// (to stderr, where the test harness shows it) that names the folder looked at.
+#[allow(clippy::print_stderr)]
 pub fn dir_or_skip() -> Option<PathBuf> {
     dir()
         .map_err(|d| {

@@ -1,0 +1,232 @@
+//! Materials as normal mapping needs them: images (not decoded), the textures that use
+//! them with their UV set, `KHR_texture_transform` and sampler, and the material's base
+//! colour, normal texture and sidedness.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use glam::{Vec2, Vec4};
+
+/// Where a texture's encoded bytes come from. Nothing is decoded at load time.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ImageSource {
+    /// A file on disk (URI already percent-decoded and resolved against the asset's folder).
+    Path(PathBuf),
+    /// Bytes embedded in the asset (a GLB buffer view or a data URI).
+    Bytes {
+        /// The encoded image.
+        bytes: Arc<[u8]>,
+        /// MIME type, when the file gives one.
+        mime_type: Option<String>,
+    },
+}
+
+/// An image referenced by the scene's materials.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Image {
+    /// Name or URI from the file, for messages.
+    pub name: Option<String>,
+    /// Where to get the encoded bytes.
+    pub source: ImageSource,
+}
+
+impl Image {
+    /// Reads the encoded bytes (from disk when the image is a path).
+    pub fn encoded_bytes(&self) -> Result<Arc<[u8]>, crate::error::TextureError> {
+        match &self.source {
+            ImageSource::Path(path) => std::fs::read(path).map(Arc::from).map_err(|source| {
+                crate::error::TextureError::Read {
+                    path: path.clone(),
+                    source,
+                }
+            }),
+            ImageSource::Bytes { bytes, .. } => Ok(bytes.clone()),
+        }
+    }
+
+    /// Decodes the pixels. Normal maps are data: the result is linear, never sRGB-converted.
+    #[cfg(feature = "decode")]
+    pub fn decode(&self) -> Result<image::DynamicImage, crate::error::TextureError> {
+        let bytes = self.encoded_bytes()?;
+        image::load_from_memory(&bytes).map_err(|source| crate::error::TextureError::Decode {
+            name: self.name.clone().unwrap_or_default(),
+            source,
+        })
+    }
+}
+
+/// `KHR_texture_transform`: uv' = T(offset) · R(rotation) · S(scale) · uv.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct TextureTransform {
+    /// Translation in UV units.
+    pub offset: Vec2,
+    /// Rotation in radians, counter-clockwise in UV space.
+    pub rotation: f32,
+    /// Scale.
+    pub scale: Vec2,
+    /// Overrides the texture reference's UV set when present.
+    pub tex_coord: Option<u32>,
+}
+
+/// How a sampler treats texture coordinates outside [0, 1] (glTF `wrapS` / `wrapT`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum WrapMode {
+    /// `REPEAT` (10497), glTF's default.
+    #[default]
+    Repeat,
+    /// `CLAMP_TO_EDGE` (33071).
+    ClampToEdge,
+    /// `MIRRORED_REPEAT` (33648).
+    MirroredRepeat,
+}
+
+/// Filtering within one mip level.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum Filter {
+    /// `NEAREST`: the closest texel.
+    Nearest,
+    /// `LINEAR`: bilinear.
+    Linear,
+}
+
+/// glTF `minFilter`: filtering within a level, and whether and how mip levels are used.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum MinFilter {
+    /// `NEAREST` (9728): level 0 only.
+    Nearest,
+    /// `LINEAR` (9729): level 0 only.
+    Linear,
+    /// `NEAREST_MIPMAP_NEAREST` (9984).
+    NearestMipmapNearest,
+    /// `LINEAR_MIPMAP_NEAREST` (9985).
+    LinearMipmapNearest,
+    /// `NEAREST_MIPMAP_LINEAR` (9986).
+    NearestMipmapLinear,
+    /// `LINEAR_MIPMAP_LINEAR` (9987).
+    LinearMipmapLinear,
+}
+
+impl MinFilter {
+    /// The filter within a level.
+    #[must_use]
+    pub fn within_level(self) -> Filter {
+        match self {
+            MinFilter::Nearest
+            | MinFilter::NearestMipmapNearest
+            | MinFilter::NearestMipmapLinear => Filter::Nearest,
+            MinFilter::Linear | MinFilter::LinearMipmapNearest | MinFilter::LinearMipmapLinear => {
+                Filter::Linear
+            }
+        }
+    }
+
+    /// The filter between mip levels, or `None` when only level 0 is sampled.
+    #[must_use]
+    pub fn between_levels(self) -> Option<Filter> {
+        match self {
+            MinFilter::Nearest | MinFilter::Linear => None,
+            MinFilter::NearestMipmapNearest | MinFilter::LinearMipmapNearest => {
+                Some(Filter::Nearest)
+            }
+            MinFilter::NearestMipmapLinear | MinFilter::LinearMipmapLinear => Some(Filter::Linear),
+        }
+    }
+}
+
+/// A glTF sampler, as a value: textures that sample alike compare equal, so a renderer
+/// can make one GPU sampler per distinct value.
+///
+/// glTF leaves the filters to the implementation when a sampler omits them; tbn then
+/// uses trilinear filtering ([`Sampler::mag`], [`Sampler::min`]). A texture without a
+/// sampler samples as [`Sampler::default`]: repeat in both directions, filters unset
+/// (glTF 2.0, "Samplers").
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct Sampler {
+    /// `wrapS`: along u.
+    pub wrap_s: WrapMode,
+    /// `wrapT`: along v.
+    pub wrap_t: WrapMode,
+    /// `magFilter`, when the file gives one.
+    pub mag_filter: Option<Filter>,
+    /// `minFilter`, when the file gives one.
+    pub min_filter: Option<MinFilter>,
+}
+
+impl Sampler {
+    /// Clamp to edge in both directions (OBJ's `-clamp on`), filters unset.
+    pub const CLAMP: Sampler = Sampler {
+        wrap_s: WrapMode::ClampToEdge,
+        wrap_t: WrapMode::ClampToEdge,
+        mag_filter: None,
+        min_filter: None,
+    };
+
+    /// The magnification filter in effect: the file's, else bilinear.
+    #[must_use]
+    pub fn mag(&self) -> Filter {
+        self.mag_filter.unwrap_or(Filter::Linear)
+    }
+
+    /// The minification filter in effect: the file's, else trilinear.
+    #[must_use]
+    pub fn min(&self) -> MinFilter {
+        self.min_filter.unwrap_or(MinFilter::LinearMipmapLinear)
+    }
+}
+
+/// A material's use of an image.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct TextureRef {
+    /// Index into [`Scene::images`].
+    pub image: usize,
+    /// The UV set it samples with (`texCoord`).
+    pub tex_coord: u32,
+    /// `KHR_texture_transform`, if given.
+    pub transform: Option<TextureTransform>,
+    /// How it is sampled (the texture's glTF sampler).
+    pub sampler: Sampler,
+}
+
+impl TextureRef {
+    /// The UV set actually used, honouring the transform's override.
+    #[must_use]
+    pub fn uv_set(&self) -> u32 {
+        self.transform
+            .and_then(|t| t.tex_coord)
+            .unwrap_or(self.tex_coord)
+    }
+}
+
+/// A tangent-space normal texture.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct NormalTexture {
+    /// The image and how it is sampled.
+    pub texture: TextureRef,
+    /// `normalTexture.scale` (OBJ `-bm`): multiplies the decoded x and y.
+    pub scale: f32,
+}
+
+/// The parts of a material that matter for normal mapping.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Material {
+    /// Name from the file.
+    pub name: Option<String>,
+    /// Base colour factor (linear RGBA).
+    pub base_color_factor: Vec4,
+    /// Base colour texture (sRGB).
+    pub base_color_texture: Option<TextureRef>,
+    /// Normal texture (linear).
+    pub normal_texture: Option<NormalTexture>,
+    /// Rendered from both sides.
+    pub double_sided: bool,
+}

@@ -1,0 +1,373 @@
+//! Steps 3 and 4: neighbours across edges and the groups of each vertex fan, in the
+//! reference's triangle order where group-with-any triangles make the order matter, one fan
+//! at a time (in parallel) where they do not.
+
+use glam::{Vec3, Vec4};
+
+use super::evaluate::{Geometry, Member, evaluate_group};
+use super::{NONE, Triangle};
+
+/// Step 3 over all edges: each corner slot's neighbour triangle across its edge (edge k
+/// of triangle g runs corner k → k + 1), paired greedily in triangle order as the
+/// reference pairs them (NONE on a boundary).
+fn pair_edges(start: &[u32], corner_of: &[u32], tri_w: &[[u32; 3]]) -> Vec<u32> {
+    let vcount = start.len() - 1;
+    let mut neighbour = vec![NONE; 3 * tri_w.len()];
+    let mut edges: Vec<(u32, u32, bool)> = Vec::new();
+    for v in 0..vcount {
+        // Edges whose smaller endpoint is v: (other endpoint, slot g*3+e, stored as v→other).
+        edges.clear();
+        for &c in &corner_of[start[v] as usize..start[v + 1] as usize] {
+            let (g, k) = ((c / 3) as usize, (c % 3) as usize);
+            // Edge k runs corner k → k+1; edge k+2 runs corner k+2 → k.
+            let next = tri_w[g][(k + 1) % 3];
+            if next > v as u32 {
+                edges.push((next, (3 * g + k) as u32, true));
+            }
+            let prev = tri_w[g][(k + 2) % 3];
+            if prev > v as u32 {
+                edges.push((prev, (3 * g + (k + 2) % 3) as u32, false));
+            }
+        }
+        // The reference orders edges by (min, max, triangle); slots of one triangle never
+        // share an edge key, so the slot orders like the triangle.
+        edges.sort_unstable_by_key(|&(other, slot, _)| (other, slot));
+        for a in 0..edges.len() {
+            let (other, slot_a, dir_a) = edges[a];
+            if neighbour[slot_a as usize] != NONE {
+                continue;
+            }
+            let found = edges[a + 1..]
+                .iter()
+                .take_while(|e| e.0 == other)
+                .find(|e| e.2 != dir_a && neighbour[e.1 as usize] == NONE);
+            if let Some(&(_, slot_b, _)) = found {
+                neighbour[slot_a as usize] = slot_b / 3;
+                neighbour[slot_b as usize] = slot_a / 3;
+            }
+        }
+    }
+    neighbour
+}
+
+/// Step 4's groups: `members[start[id]..start[id + 1]]` are the corner slots of group
+/// `id`, around welded vertex `vertex[id]`, with orientation `orientation[id]`.
+pub(super) struct Groups {
+    pub(super) start: Vec<u32>,
+    pub(super) members: Vec<u32>,
+    pub(super) vertex: Vec<u32>,
+    pub(super) orientation: Vec<bool>,
+}
+
+/// Step 4 in triangle order: for each corner not yet in a group, its group is flooded
+/// through `neighbour` over the triangles at the same vertex with the same orientation; a
+/// group-with-any triangle takes the orientation of the first group to reach it. Returns
+/// the groups and, per corner slot, its position in `Groups::members` (NONE if none).
+fn flood(neighbour: &[u32], tri_w: &[[u32; 3]], tris: &mut [Triangle]) -> (Groups, Vec<u32>) {
+    let mut member_of = vec![NONE; 3 * tri_w.len()];
+    let mut groups = Groups {
+        start: Vec::new(),
+        members: Vec::with_capacity(3 * tri_w.len()),
+        vertex: Vec::new(),
+        orientation: Vec::new(),
+    };
+    let mut stack: Vec<u32> = Vec::new();
+    for g in 0..tri_w.len() {
+        for k in 0..3 {
+            if tris[g].group_with_any || member_of[3 * g + k] != NONE {
+                continue;
+            }
+            let v = tri_w[g][k];
+            let orientation = tris[g].orientation_preserving;
+            groups.start.push(groups.members.len() as u32);
+            groups.vertex.push(v);
+            groups.orientation.push(orientation);
+            member_of[3 * g + k] = groups.members.len() as u32;
+            groups.members.push((3 * g + k) as u32);
+            stack.clear();
+            for e in [(k + 2) % 3, k] {
+                if neighbour[3 * g + e] != NONE {
+                    stack.push(neighbour[3 * g + e]);
+                }
+            }
+            while let Some(t) = stack.pop() {
+                let t = t as usize;
+                let Some(i) = (0..3).find(|&i| tri_w[t][i] == v) else {
+                    continue;
+                };
+                if member_of[3 * t + i] != NONE {
+                    continue;
+                }
+                if tris[t].group_with_any && (0..3).all(|j| member_of[3 * t + j] == NONE) {
+                    // The first group to reach a group-with-any triangle sets its orientation.
+                    tris[t].orientation_preserving = orientation;
+                }
+                if tris[t].orientation_preserving != orientation {
+                    continue;
+                }
+                member_of[3 * t + i] = groups.members.len() as u32;
+                groups.members.push((3 * t + i) as u32);
+                // Pushed in reverse so the edge (i+2) side is explored first, as in the
+                // reference's recursion (the set reached does not depend on it).
+                for e in [i, (i + 2) % 3] {
+                    if neighbour[3 * t + e] != NONE {
+                        stack.push(neighbour[3 * t + e]);
+                    }
+                }
+            }
+        }
+    }
+    groups.start.push(groups.members.len() as u32);
+    (groups, member_of)
+}
+
+/// Steps 3–5 in the reference's order: neighbours over all edges, groups found corner by
+/// corner in triangle order (so group-with-any triangles take the orientation of the first
+/// group to reach them), then every group evaluated. Returns, per good corner slot, the
+/// index of its member entry (NONE if no group reached it), and the frame of every entry.
+pub(super) fn groups_in_triangle_order(
+    start: &[u32],
+    corner_of: &[u32],
+    tri_w: &[[u32; 3]],
+    tris: &mut [Triangle],
+    positions: &[Vec3],
+    normals: &[Vec3],
+) -> (Vec<u32>, Vec<Vec4>) {
+    let neighbour = pair_edges(start, corner_of, tri_w);
+    let (groups, member_of) = flood(&neighbour, tri_w, tris);
+    drop(neighbour);
+    let geometry = Geometry {
+        tris: &*tris,
+        tri_w,
+        positions,
+        normals,
+    };
+    (member_of, evaluate_groups(&groups, &geometry))
+}
+
+/// Step 5 for every group, in parallel: the frames aligned with `groups.members`.
+fn evaluate_groups(groups: &Groups, geometry: &Geometry<'_>) -> Vec<Vec4> {
+    let mut member_frame = vec![Vec4::ZERO; groups.members.len()];
+    let mut slices: Vec<&mut [Vec4]> = Vec::with_capacity(groups.vertex.len());
+    let mut rest = member_frame.as_mut_slice();
+    for id in 0..groups.vertex.len() {
+        let len = (groups.start[id + 1] - groups.start[id]) as usize;
+        let (head, tail) = rest.split_at_mut(len);
+        slices.push(head);
+        rest = tail;
+    }
+    let run = |scratch: &mut Vec<Member>, (id, out): (usize, &mut &mut [Vec4])| {
+        let range = groups.start[id] as usize..groups.start[id + 1] as usize;
+        let w = if groups.orientation[id] { 1.0 } else { -1.0 };
+        evaluate_group(
+            &groups.members[range],
+            groups.vertex[id],
+            w,
+            geometry,
+            scratch,
+            out,
+        );
+    };
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        slices
+            .par_iter_mut()
+            .enumerate()
+            .with_min_len(1024)
+            .for_each_init(Vec::new, run);
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        let mut scratch = Vec::new();
+        slices
+            .iter_mut()
+            .enumerate()
+            .for_each(|item| run(&mut scratch, item));
+    }
+    drop(slices);
+    member_frame
+}
+
+/// Steps 3–5 for meshes without group-with-any triangles, one vertex fan at a time and in
+/// parallel. Groups at a vertex only ever cross the edges incident to it, and all the edges
+/// of one key {v, x} lie in v's fan, so each fan pairs its own edges (with the reference's
+/// greedy rule, in triangle order), floods its groups and evaluates them, writing only its
+/// own range of the per-vertex corner list. Without group-with-any triangles the
+/// reference's groups do not depend on the order they are found in, so the result is the
+/// same. Returns what [`groups_in_triangle_order`] returns.
+pub(super) fn groups_per_fan(
+    start: &[u32],
+    mut corner_of: Vec<u32>,
+    tri_w: &[[u32; 3]],
+    tris: &[Triangle],
+    positions: &[Vec3],
+    normals: &[Vec3],
+) -> (Vec<u32>, Vec<Vec4>) {
+    let vcount = start.len() - 1;
+    let geometry = Geometry {
+        tris,
+        tri_w,
+        positions,
+        normals,
+    };
+    let mut frames = vec![Vec4::ZERO; corner_of.len()];
+    // Blocks of vertices with contiguous ranges of the corner list, for the parallel split.
+    const BLOCK: usize = 2048;
+    let mut blocks: Vec<(usize, &mut [u32], &mut [Vec4])> = Vec::new();
+    let (mut slots_rest, mut frames_rest) = (corner_of.as_mut_slice(), frames.as_mut_slice());
+    for v0 in (0..vcount).step_by(BLOCK) {
+        let v1 = (v0 + BLOCK).min(vcount);
+        let len = (start[v1] - start[v0]) as usize;
+        let (a, b) = std::mem::take(&mut slots_rest).split_at_mut(len);
+        let (c, d) = std::mem::take(&mut frames_rest).split_at_mut(len);
+        blocks.push((v0, a, c));
+        slots_rest = b;
+        frames_rest = d;
+    }
+    let run = |scratch: &mut FanScratch,
+               (v0, slots, out): &mut (usize, &mut [u32], &mut [Vec4])| {
+        let v1 = (*v0 + BLOCK).min(vcount);
+        let base = start[*v0] as usize;
+        for v in *v0..v1 {
+            let range = start[v] as usize - base..start[v + 1] as usize - base;
+            fan(
+                v as u32,
+                &mut slots[range.clone()],
+                &mut out[range],
+                &geometry,
+                scratch,
+            );
+        }
+    };
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        blocks
+            .par_iter_mut()
+            .for_each_init(FanScratch::default, run);
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        let mut scratch = FanScratch::default();
+        blocks.iter_mut().for_each(|b| run(&mut scratch, b));
+    }
+    drop(blocks);
+    let mut member_of = vec![NONE; 3 * tri_w.len()];
+    for (position, &slot) in corner_of.iter().enumerate() {
+        member_of[slot as usize] = position as u32;
+    }
+    (member_of, frames)
+}
+
+/// Reusable buffers of [`fan`].
+#[derive(Default)]
+pub(super) struct FanScratch {
+    /// (other endpoint, edge slot, outgoing from v, member).
+    edges: Vec<(u32, u32, bool, u32)>,
+    /// Per member: neighbour member across its outgoing and its incoming edge at v.
+    across: Vec<[u32; 2]>,
+    group_of: Vec<u32>,
+    stack: Vec<u32>,
+    ordered: Vec<u32>,
+    original: Vec<u32>,
+    starts: Vec<usize>,
+    members: Vec<Member>,
+}
+
+/// One vertex fan: `slots` are the good corner slots at welded vertex `v` in ascending
+/// order; on return they are reordered group by group and `out` holds their frames.
+pub(super) fn fan(
+    v: u32,
+    slots: &mut [u32],
+    out: &mut [Vec4],
+    geo: &Geometry<'_>,
+    s: &mut FanScratch,
+) {
+    let k = slots.len();
+    if k == 0 {
+        return;
+    }
+    s.edges.clear();
+    for (m, &slot) in slots.iter().enumerate() {
+        let (g, i) = ((slot / 3) as usize, (slot % 3) as usize);
+        let w = geo.tri_w[g];
+        // Edge i runs v → w[i+1]; edge i+2 runs w[i+2] → v.
+        s.edges
+            .push((w[(i + 1) % 3], (3 * g + i) as u32, true, m as u32));
+        s.edges.push((
+            w[(i + 2) % 3],
+            (3 * g + (i + 2) % 3) as u32,
+            false,
+            m as u32,
+        ));
+    }
+    // The reference's order within an edge key is by triangle, i.e. by slot.
+    s.edges.sort_unstable_by_key(|e| (e.0, e.1));
+    s.across.clear();
+    s.across.resize(k, [NONE; 2]);
+    let side = |out_edge: bool| usize::from(!out_edge);
+    for a in 0..s.edges.len() {
+        let (x, _, dir_a, m_a) = s.edges[a];
+        if s.across[m_a as usize][side(dir_a)] != NONE {
+            continue;
+        }
+        let found = s.edges[a + 1..]
+            .iter()
+            .take_while(|e| e.0 == x)
+            .find(|e| e.2 != dir_a && s.across[e.3 as usize][side(e.2)] == NONE)
+            .copied();
+        if let Some((_, _, dir_b, m_b)) = found {
+            s.across[m_a as usize][side(dir_a)] = m_b;
+            s.across[m_b as usize][side(dir_b)] = m_a;
+        }
+    }
+    // Flood groups in slot order; members of a group share the orientation.
+    s.group_of.clear();
+    s.group_of.resize(k, NONE);
+    s.ordered.clear();
+    let mut group = 0u32;
+    s.starts.clear();
+    for m in 0..k {
+        if s.group_of[m] != NONE {
+            continue;
+        }
+        let orientation = geo.tris[(slots[m] / 3) as usize].orientation_preserving;
+        s.starts.push(s.ordered.len());
+        s.group_of[m] = group;
+        s.ordered.push(m as u32);
+        s.stack.clear();
+        s.stack
+            .extend(s.across[m].iter().copied().filter(|&n| n != NONE));
+        while let Some(n) = s.stack.pop() {
+            let n = n as usize;
+            if s.group_of[n] != NONE
+                || geo.tris[(slots[n] / 3) as usize].orientation_preserving != orientation
+            {
+                continue;
+            }
+            s.group_of[n] = group;
+            s.ordered.push(n as u32);
+            s.stack
+                .extend(s.across[n].iter().copied().filter(|&x| x != NONE));
+        }
+        group += 1;
+    }
+    s.starts.push(k);
+    // Reorder the slots group by group and evaluate each group.
+    s.original.clear();
+    s.original.extend_from_slice(slots);
+    for (dst, &m) in slots.iter_mut().zip(&s.ordered) {
+        *dst = s.original[m as usize];
+    }
+    for gi in 0..s.starts.len() - 1 {
+        let (a, b) = (s.starts[gi], s.starts[gi + 1]);
+        let members = &slots[a..b];
+        let w = if geo.tris[(members[0] / 3) as usize].orientation_preserving {
+            1.0
+        } else {
+            -1.0
+        };
+        evaluate_group(members, v, w, geo, &mut s.members, &mut out[a..b]);
+    }
+}

@@ -1,0 +1,297 @@
+//! `MikkTSpace`: our implementation of Mikkelsen's algorithm for triangle lists.
+//!
+//! Morten S. Mikkelsen, "Simulation of Wrinkled Surfaces Revisited", MSc thesis, University
+//! of Copenhagen, 2008 (§4), and the reference code mmikk/MikkTSpace. The steps and the
+//! floating-point operations follow the reference (`genTangSpaceDefault`, angular threshold
+//! 180°) so that results agree with it — except `acos`, which is a polynomial
+//! ([`fast_acos`]) instead of the C library's f64 acos, moving results by about 10⁻⁵° —
+//! while the data layout does not:
+//!
+//! 1. **Weld** corners whose position, normal and UV are bit-identical (−0 = +0), with an
+//!    open-addressing hash over the vertices instead of the reference's recursive
+//!    bucket split. A welded vertex is named by its lowest original index.
+//! 2. **Triangle info** (in parallel): a triangle is *degenerate* when two of its positions
+//!    are equal; otherwise its first-order derivatives `s = ∂P/∂u`, `t = ∂P/∂v` are signed
+//!    by the UV orientation, and it is *group-with-any* when its UV area or a derivative's
+//!    magnitude is not above `FLT_MIN` (the reference's `NotZero`).
+//! 3. **Neighbours** across each edge, by a counting sort of corners per welded vertex
+//!    (instead of the reference's quicksort of all edges); on non-manifold edges the pairing
+//!    is the reference's greedy one in triangle order.
+//! 4. **Groups**: for each corner, in triangle order, the fan of triangles around its vertex
+//!    that are connected through neighbours and share its orientation; group-with-any
+//!    triangles join the first group that reaches them and take its orientation (the
+//!    reference's only order dependency, reproduced). An explicit stack replaces recursion.
+//! 5. **Evaluation** (in parallel, one group at a time): the tangents of the group's
+//!    triangles, projected on the vertex's tangent plane, summed with the corner angle of
+//!    the edges projected on that plane as weight, then normalised. Sums run in ascending
+//!    triangle order, as in the reference, so the result is independent of thread count.
+//!    The 180° threshold's subgroups are found in O(k) when every member lies within 60° of
+//!    the first (then every pair passes), pairwise as in the reference otherwise.
+//! 6. **Degenerate triangles** copy the frame of the first healthy corner at the same
+//!    welded vertex; what remains without a frame falls back to
+//!    [`super::basis::frame_from_normal`] and is reported.
+//!
+//! The output is per corner, so a vertex whose corners land in different groups is split
+//! (never written back through the old index list, which would let the last corner win).
+//! w = +1 where the group is orientation-preserving in the v-up UV convention; that is
+//! glTF's sign for bitangent = cross(N, T)·w.
+//!
+//! Differences from the reference, all outside clean meshes: triangles with a NaN or
+//! infinity are excluded (the reference gives them unspecified values); a group whose sum
+//! is zero falls back to the basis frame (the reference returns a zero tangent); the
+//! reference's edge sort has an off-by-one (mmikk/MikkTSpace issue 5) that can leave a few
+//! edges at its largest welded vertex unpaired, which we do not reproduce.
+
+mod evaluate;
+mod groups;
+mod weld;
+
+use glam::{Vec2, Vec3};
+
+use super::{Prepared, TangentFrames, TangentMethod, TangentReport};
+
+pub(super) const NONE: u32 = u32::MAX;
+
+/// The reference's `NotZero`: |x| > FLT_MIN.
+#[inline]
+pub(super) fn not_zero(x: f32) -> bool {
+    x.abs() > f32::MIN_POSITIVE
+}
+
+/// The reference's `Normalize`-if-not-zero: leaves a vector whose components are all
+/// ≤ FLT_MIN in magnitude untouched, otherwise multiplies by the reciprocal length.
+#[inline]
+pub(super) fn normalize_or_keep(v: Vec3) -> Vec3 {
+    if not_zero(v.x) || not_zero(v.y) || not_zero(v.z) {
+        v * dot(v, v).sqrt().recip()
+    } else {
+        v
+    }
+}
+
+/// Left-to-right dot product, the reference's operation order.
+#[inline]
+pub(super) fn dot(a: Vec3, b: Vec3) -> f32 {
+    a.x * b.x + a.y * b.y + a.z * b.z
+}
+
+/// `v − (n·v)·n`, the projection on the plane of the unit normal `n`.
+#[inline]
+pub(super) fn project(v: Vec3, n: Vec3) -> Vec3 {
+    v - dot(n, v) * n
+}
+
+/// Per-triangle data of step 2.
+#[derive(Clone, Copy, Default)]
+pub(super) struct Triangle {
+    /// Unit ∂P/∂u times the orientation sign (zero when the UV area is zero).
+    pub(super) s: Vec3,
+    /// Unit ∂P/∂v times the orientation sign (zero when the UV area is zero).
+    pub(super) t: Vec3,
+    pub(super) orientation_preserving: bool,
+    pub(super) group_with_any: bool,
+}
+
+pub(super) fn triangle_info(p: [Vec3; 3], tx: [Vec2; 3]) -> Triangle {
+    let d_tx = [tx[1] - tx[0], tx[2] - tx[0]];
+    let d_v = [p[1] - p[0], p[2] - p[0]];
+    let signed_area_double = d_tx[0].x * d_tx[1].y - d_tx[0].y * d_tx[1].x;
+    let area_double = signed_area_double.abs();
+    // Mikkelsen's thesis eq. 18 and 19.
+    let s = d_tx[1].y * d_v[0] - d_tx[0].y * d_v[1];
+    let t = -d_tx[1].x * d_v[0] + d_tx[0].x * d_v[1];
+    let orientation_preserving = signed_area_double > 0.0;
+    let mut tri = Triangle {
+        s: Vec3::ZERO,
+        t: Vec3::ZERO,
+        orientation_preserving,
+        group_with_any: true,
+    };
+    if not_zero(area_double) {
+        let sign = if orientation_preserving { 1.0 } else { -1.0 };
+        let s_len = dot(s, s).sqrt();
+        tri.s = if not_zero(s.x) || not_zero(s.y) || not_zero(s.z) {
+            s * s_len.recip() * sign
+        } else {
+            s * sign
+        };
+        // Normalised although only its direction is compared: the threshold test sits
+        // exactly at cos = −1 for opposite derivatives, where rounding decides.
+        tri.t = normalize_or_keep(t) * sign;
+        let s_mag = s_len / area_double;
+        let t_mag = dot(t, t).sqrt() / area_double;
+        if not_zero(s_mag) && not_zero(t_mag) {
+            tri.group_with_any = false;
+        }
+    }
+    tri
+}
+
+/// `acos` to within 2·10⁻⁸ rad plus f32 rounding: Abramowitz & Stegun 4.4.46,
+/// `acos(x) = sqrt(1 − x)·P₇(x)` on [0, 1], reflected for x < 0. The reference calls the
+/// C library's acos in f64; this is about four times cheaper and moves a corner weight by
+/// less than 10⁻⁷ relative, far inside the 0.001° agreement.
+#[inline]
+// The coefficients are quoted as published; f32 rounds them.
+#[allow(clippy::excessive_precision)]
+pub(crate) fn fast_acos(x: f32) -> f32 {
+    let a = x.abs();
+    // Horner's scheme with plain multiply-adds: `mul_add` is a library call without FMA.
+    let p = -0.001_262_491_1_f32;
+    let p = p * a + 0.006_670_090_1;
+    let p = p * a - 0.017_088_125_6;
+    let p = p * a + 0.030_891_881_0;
+    let p = p * a - 0.050_174_304_6;
+    let p = p * a + 0.088_978_987_4;
+    let p = p * a - 0.214_598_801_6;
+    let p = p * a + 1.570_796_305_0;
+    let r = (1.0 - a).max(0.0).sqrt() * p;
+    if x < 0.0 { std::f32::consts::PI - r } else { r }
+}
+
+/// Step 2's result: the healthy triangles in triangle order with their corners' welded
+/// vertices (welded vertices share position and normal bits, so these also address those)
+/// and their data, and the degenerate ones.
+struct Classified {
+    good: Vec<u32>,
+    tri_w: Vec<[u32; 3]>,
+    tris: Vec<Triangle>,
+    degenerate: Vec<u32>,
+}
+
+/// Step 2: sorts triangles into non-finite (reported), degenerate and healthy ones, and
+/// computes the healthy ones' data (in parallel).
+fn classify(input: &Prepared<'_>, welded: &[u32], report: &mut TangentReport) -> Classified {
+    let positions = &*input.positions;
+    let uvs = &input.uvs;
+    let indices = input.indices;
+    let face_count = indices.len() / 3;
+    let mut good: Vec<u32> = Vec::with_capacity(face_count);
+    let mut tri_w: Vec<[u32; 3]> = Vec::with_capacity(face_count);
+    let mut degenerate: Vec<u32> = Vec::new();
+    for f in 0..face_count {
+        if !input.triangle_is_finite(f) {
+            report.non_finite_triangles.push(f as u32);
+            continue;
+        }
+        let w = [0, 1, 2].map(|k| welded[indices[3 * f + k] as usize]);
+        let [a, b, c] = w.map(|v| positions[v as usize]);
+        if a == b || b == c || c == a {
+            degenerate.push(f as u32);
+        } else {
+            good.push(f as u32);
+            tri_w.push(w);
+        }
+    }
+    report.degenerate_triangles = degenerate.clone();
+    let info_of = |w: &[u32; 3]| {
+        let i = w.map(|v| v as usize);
+        triangle_info(i.map(|i| positions[i]), i.map(|i| uvs[i]))
+    };
+    #[cfg(feature = "parallel")]
+    let tris: Vec<Triangle> = {
+        use rayon::prelude::*;
+        tri_w.par_iter().with_min_len(4096).map(info_of).collect()
+    };
+    #[cfg(not(feature = "parallel"))]
+    let tris: Vec<Triangle> = tri_w.iter().map(info_of).collect();
+    report.zero_uv_area_triangles = good
+        .iter()
+        .zip(&tris)
+        .filter(|(_, t)| t.group_with_any)
+        .map(|(&f, _)| f)
+        .collect();
+    Classified {
+        good,
+        tri_w,
+        tris,
+        degenerate,
+    }
+}
+
+/// The corners of the healthy triangles bucketed by welded vertex (a stable counting
+/// sort, so each bucket lists triangles in ascending order): bucket `v` is
+/// `corner_of[start[v]..start[v + 1]]`, each entry a corner slot `3g + k`.
+fn corner_buckets(tri_w: &[[u32; 3]], vertex_count: usize) -> (Vec<u32>, Vec<u32>) {
+    let mut start = vec![0u32; vertex_count + 1];
+    for w in tri_w {
+        for &v in w {
+            start[v as usize + 1] += 1;
+        }
+    }
+    for v in 0..vertex_count {
+        start[v + 1] += start[v];
+    }
+    let mut fill = start.clone();
+    let mut corner_of = vec![0u32; 3 * tri_w.len()];
+    for (g, w) in tri_w.iter().enumerate() {
+        for (k, &v) in w.iter().enumerate() {
+            let v = v as usize;
+            corner_of[fill[v] as usize] = (3 * g + k) as u32;
+            fill[v] += 1;
+        }
+    }
+    (start, corner_of)
+}
+
+/// Runs the method. See the module documentation.
+pub(crate) fn generate(input: &Prepared<'_>) -> TangentFrames {
+    let positions = &*input.positions;
+    let normals = input.normals;
+    let indices = input.indices;
+    let mut report = TangentReport::default();
+    // 1. weld
+    let welded = weld::weld(positions, normals, &input.uvs);
+    // 2. classify
+    let Classified {
+        good,
+        tri_w,
+        mut tris,
+        degenerate,
+    } = classify(input, &welded, &mut report);
+    // 3–5. neighbours, groups, evaluation.
+    let vcount = positions.len();
+    let (start, corner_of) = corner_buckets(&tri_w, vcount);
+    let any_group_with_any = tris.iter().any(|t| t.group_with_any);
+    let (member_of, member_frame) = if any_group_with_any {
+        groups::groups_in_triangle_order(&start, &corner_of, &tri_w, &mut tris, positions, normals)
+    } else {
+        groups::groups_per_fan(&start, corner_of, &tri_w, &tris, positions, normals)
+    };
+    // Good slot of every triangle (NONE for degenerate and non-finite ones).
+    let mut slot_of_face = vec![NONE; indices.len() / 3];
+    for (g, &f) in good.iter().enumerate() {
+        slot_of_face[f as usize] = g as u32;
+    }
+    let frame_of_slot = |slot: usize| {
+        let m = member_of[slot];
+        (m != NONE).then(|| member_frame[m as usize])
+    };
+    // 6. degenerate triangles borrow from the first healthy corner at their welded vertex.
+    let mut first = Vec::new();
+    if !degenerate.is_empty() {
+        first = vec![NONE; vcount];
+        for (g, w) in tri_w.iter().enumerate() {
+            for (k, &v) in w.iter().enumerate() {
+                if first[v as usize] == NONE {
+                    first[v as usize] = (3 * g + k) as u32;
+                }
+            }
+        }
+    }
+    // Non-finite triangles get nothing (their slot is NONE and their vertices may have
+    // welded with healthy ones; they must not borrow through NaN data).
+    let non_finite = &report.non_finite_triangles;
+    let frame_of = |c: usize| {
+        let g = slot_of_face[c / 3];
+        if g != NONE {
+            return frame_of_slot(3 * g as usize + c % 3);
+        }
+        if non_finite.binary_search(&((c / 3) as u32)).is_ok() {
+            return None;
+        }
+        let src = first.get(welded[indices[c] as usize] as usize).copied()?;
+        (src != NONE).then(|| frame_of_slot(src as usize)).flatten()
+    };
+    super::frames_from(TangentMethod::MikkTSpace, input, frame_of, report.clone())
+}
