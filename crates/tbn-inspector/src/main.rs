@@ -73,7 +73,7 @@ enum Command {
         /// A glTF (.gltf, .glb) or OBJ file.
         file: PathBuf,
         /// The tangent method.
-        #[arg(long, value_enum, default_value = "mikktspace")]
+        #[arg(long, value_enum, default_value_t = MethodArg(tbn_core::TangentMethod::MikkTSpace))]
         method: MethodArg,
         /// The UV set to derive tangents from (default: the normal texture's texCoord, else 0).
         #[arg(long)]

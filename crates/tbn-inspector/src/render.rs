@@ -21,7 +21,7 @@ pub struct Args {
     #[arg(long, default_value = "512x512")]
     pub size: String,
     /// What to draw.
-    #[arg(long, value_enum, default_value = "lit")]
+    #[arg(long, value_enum, default_value_t = ViewArg(View::Lit))]
     pub view: ViewArg,
     /// Tangent method for primitives that need tangents (default: stored if valid, else
     /// mikktspace); for method-diff, the method compared with the tangents in use (default:
