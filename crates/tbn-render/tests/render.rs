@@ -607,9 +607,11 @@ fn pair_differences(img: &RgbaImage) -> Vec<f64> {
 }
 
 /// Measured on lavapipe (mean 8-bit difference per channel between geometry and quad):
-/// NormalTangentTest 5.7 with MikkTSpace against 15.0 with green flipped and 15.0 with the
-/// seed's tangents; NormalTangentMirrorTest 6.1 against 12.6 and 9.9 (the seed's constant
-/// w = −1 happens to be right on its mirrored quads). The test asks for at least 30 % less.
+/// NormalTangentTest 6.1 with MikkTSpace against 15.2 with green flipped and 15.2 with the
+/// seed's tangents (its sampler asks for NEAREST_MIPMAP_LINEAR, nearest within a level;
+/// trilinear filtering gives 5.7); NormalTangentMirrorTest 6.1 against 12.6 and 9.9 (the
+/// seed's constant w = −1 happens to be right on its mirrored quads). The test asks for at
+/// least 30 % less.
 #[test]
 fn normal_mapped_quads_match_their_geometry() {
     let Some(dir) = assets() else { return };
