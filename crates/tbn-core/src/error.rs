@@ -124,6 +124,16 @@ pub enum LoadError {
         /// What the parser said.
         message: String,
     },
+    /// The file requires an extension tbn cannot honour for its geometry.
+    #[error("{}: requires {extension}, which tbn cannot honour: {reason}", path.display())]
+    UnsupportedExtension {
+        /// The file.
+        path: PathBuf,
+        /// The extension, as `extensionsRequired` names it.
+        extension: String,
+        /// Why it cannot be honoured.
+        reason: String,
+    },
     /// A glTF buffer could not be resolved.
     #[error("{}: buffer {buffer}: {message}", path.display())]
     Buffer {
@@ -187,7 +197,15 @@ pub enum TextureError {
         #[source]
         source: std::io::Error,
     },
-    /// The bytes are not a supported image.
+    /// The image could not be had when the file was loaded (see [`crate::Scene::skipped`]).
+    #[error("image {name}: {reason}")]
+    Unavailable {
+        /// Image name or URI.
+        name: String,
+        /// Why.
+        reason: String,
+    },
+    /// The bytes are not a supported image, or claim a size beyond the limits.
     #[cfg(feature = "decode")]
     #[error("image {name}: cannot decode: {source}")]
     Decode {

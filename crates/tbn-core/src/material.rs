@@ -19,6 +19,9 @@ pub enum ImageSource {
         /// MIME type, when the file gives one.
         mime_type: Option<String>,
     },
+    /// An image the loader could not get (a remote URI, a broken `data:` URI), with the
+    /// reason; no material uses it (see [`crate::Scene::skipped`]).
+    Unavailable(String),
 }
 
 /// An image referenced by the scene's materials.
@@ -41,19 +44,47 @@ impl Image {
                 }
             }),
             ImageSource::Bytes { bytes, .. } => Ok(bytes.clone()),
+            ImageSource::Unavailable(reason) => Err(crate::error::TextureError::Unavailable {
+                name: self.name.clone().unwrap_or_default(),
+                reason: reason.clone(),
+            }),
         }
     }
 
     /// Decodes the pixels. Normal maps are data: the result is linear, never sRGB-converted.
+    ///
+    /// The dimensions are checked before any pixel is allocated: at most
+    /// [`MAX_IMAGE_SIDE`] texels a side and [`MAX_IMAGE_BYTES`] decoded, so an image that
+    /// claims 100000 × 100000 is refused at once.
     #[cfg(feature = "decode")]
     pub fn decode(&self) -> Result<image::DynamicImage, crate::error::TextureError> {
         let bytes = self.encoded_bytes()?;
-        image::load_from_memory(&bytes).map_err(|source| crate::error::TextureError::Decode {
-            name: self.name.clone().unwrap_or_default(),
-            source,
-        })
+        let name = || self.name.clone().unwrap_or_default();
+        let mut reader = image::ImageReader::new(std::io::Cursor::new(&bytes[..]))
+            .with_guessed_format()
+            .map_err(|e| crate::error::TextureError::Decode {
+                name: name(),
+                source: image::ImageError::IoError(e),
+            })?;
+        let mut limits = image::Limits::default();
+        limits.max_image_width = Some(MAX_IMAGE_SIDE);
+        limits.max_image_height = Some(MAX_IMAGE_SIDE);
+        limits.max_alloc = Some(MAX_IMAGE_BYTES);
+        reader.limits(limits);
+        reader
+            .decode()
+            .map_err(|source| crate::error::TextureError::Decode {
+                name: name(),
+                source,
+            })
     }
 }
+
+/// The largest image side [`Image::decode`] accepts, in texels.
+pub const MAX_IMAGE_SIDE: u32 = 16_384;
+/// The most memory [`Image::decode`] lets a decoder allocate, in bytes (1 GiB: a 16384²
+/// RGBA8 image).
+pub const MAX_IMAGE_BYTES: u64 = 1 << 30;
 
 /// `KHR_texture_transform`: uv' = T(offset) · R(rotation) · S(scale) · uv.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -227,6 +258,24 @@ pub struct Material {
     pub base_color_texture: Option<TextureRef>,
     /// Normal texture (linear).
     pub normal_texture: Option<NormalTexture>,
+    /// `KHR_materials_clearcoat`'s clearcoat normal texture: it, too, reads a tangent
+    /// space (tbn draws without it, but the tangent policy provides for it).
+    pub clearcoat_normal_texture: Option<NormalTexture>,
+    /// `KHR_materials_anisotropy`'s anisotropy texture: its directions are in tangent
+    /// space.
+    pub anisotropy_texture: Option<TextureRef>,
     /// Rendered from both sides.
     pub double_sided: bool,
+}
+
+impl Material {
+    /// Whether anything in the material reads a tangent space: a normal texture, a
+    /// clearcoat normal texture or an anisotropy texture (glTF 2.0 and its
+    /// `KHR_materials_clearcoat` / `KHR_materials_anisotropy` extensions).
+    #[must_use]
+    pub fn needs_tangents(&self) -> bool {
+        self.normal_texture.is_some()
+            || self.clearcoat_normal_texture.is_some()
+            || self.anisotropy_texture.is_some()
+    }
 }

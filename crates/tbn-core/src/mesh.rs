@@ -281,15 +281,14 @@ pub struct Instance {
     pub transform: Mat4,
 }
 
-/// What a loader passed over (a primitive, or a part of one such as its stored tangents),
+/// What a loader passed over — a primitive, a part of one (its stored tangents, its morph
+/// targets), a texture it could not show, an extension it does not apply, the animations —
 /// with the reason.
 #[derive(Clone, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Skipped {
-    /// Mesh index in the file.
-    pub mesh: usize,
-    /// Primitive index in the mesh.
-    pub primitive: usize,
+    /// What, e.g. "mesh 0 primitive 2", "material 1 normalTexture", "3 animations".
+    pub part: String,
     /// Why, e.g. "mode LINES is not a triangle mode".
     pub reason: String,
 }

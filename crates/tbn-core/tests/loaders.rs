@@ -1,12 +1,13 @@
 //! Loader tests: the shared real assets (skipped when absent) and hand-made bad inputs.
-#![cfg(all(feature = "gltf", feature = "obj"))]
 
 mod common;
 
 use common::assets;
+use common::gltf::{load_json, scratch, write};
+use tbn_test_assets::gltf::{Builder, base64};
 
 use std::fs;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use glam::{Vec2, Vec3};
 use proptest::prelude::*;
@@ -21,41 +22,6 @@ fn load_asset(dir: &Path, relative: &str) -> Scene {
     loaders::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
-/// A fresh, empty scratch folder for one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("tbn-core-loaders-{}-{name}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).expect("create scratch folder");
-    dir
-}
-
-fn write(dir: &Path, name: &str, contents: impl AsRef<[u8]>) -> PathBuf {
-    let path = dir.join(name);
-    fs::write(&path, contents).expect("write test file");
-    path
-}
-
-fn base64(bytes: &[u8]) -> String {
-    const ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut out = String::new();
-    for chunk in bytes.chunks(3) {
-        let b = [
-            chunk[0],
-            chunk.get(1).copied().unwrap_or(0),
-            chunk.get(2).copied().unwrap_or(0),
-        ];
-        let n = u32::from(b[0]) << 16 | u32::from(b[1]) << 8 | u32::from(b[2]);
-        for i in 0..4 {
-            if i <= chunk.len() {
-                out.push(ALPHABET[(n >> (18 - 6 * i) & 63) as usize] as char);
-            } else {
-                out.push('=');
-            }
-        }
-    }
-    out
-}
-
 #[test]
 fn base64_helper() {
     assert_eq!(base64(b""), "");
@@ -65,135 +31,12 @@ fn base64_helper() {
     assert_eq!(base64(b"foobar"), "Zm9vYmFy");
 }
 
-/// Builds small glTF files: binary data goes into one buffer, embedded as a data URI
-/// unless [`Builder::json_with_buffer_uri`] is used.
-#[derive(Default)]
-struct Builder {
-    bin: Vec<u8>,
-    views: Vec<String>,
-    accessors: Vec<String>,
-}
-
-impl Builder {
-    /// Appends `bytes` (4-byte aligned) as a new buffer view; returns its index.
-    fn view(&mut self, bytes: &[u8], stride: Option<usize>) -> usize {
-        while !self.bin.len().is_multiple_of(4) {
-            self.bin.push(0);
-        }
-        let offset = self.bin.len();
-        self.bin.extend_from_slice(bytes);
-        let stride = stride.map_or(String::new(), |s| format!(r#","byteStride":{s}"#));
-        self.views.push(format!(
-            r#"{{"buffer":0,"byteOffset":{offset},"byteLength":{}{stride}}}"#,
-            bytes.len()
-        ));
-        self.views.len() - 1
-    }
-
-    /// Adds an accessor from raw JSON; returns its index.
-    fn accessor(&mut self, json: String) -> usize {
-        self.accessors.push(json);
-        self.accessors.len() - 1
-    }
-
-    fn floats(values: &[f32]) -> Vec<u8> {
-        values.iter().flat_map(|v| v.to_le_bytes()).collect()
-    }
-
-    /// A VEC3 float accessor (with the min/max that glTF requires of POSITION).
-    fn vec3(&mut self, values: &[[f32; 3]]) -> usize {
-        let flat: Vec<f32> = values.iter().flatten().copied().collect();
-        let view = self.view(&Self::floats(&flat), None);
-        self.accessor(format!(
-            r#"{{"bufferView":{view},"componentType":5126,"count":{},"type":"VEC3","min":[0,0,0],"max":[1,1,1]}}"#,
-            values.len()
-        ))
-    }
-
-    fn vec2(&mut self, values: &[[f32; 2]]) -> usize {
-        let flat: Vec<f32> = values.iter().flatten().copied().collect();
-        let view = self.view(&Self::floats(&flat), None);
-        self.accessor(format!(
-            r#"{{"bufferView":{view},"componentType":5126,"count":{},"type":"VEC2"}}"#,
-            values.len()
-        ))
-    }
-
-    fn indices(&mut self, values: &[u16]) -> usize {
-        let bytes: Vec<u8> = values.iter().flat_map(|v| v.to_le_bytes()).collect();
-        let view = self.view(&bytes, None);
-        self.accessor(format!(
-            r#"{{"bufferView":{view},"componentType":5123,"count":{},"type":"SCALAR"}}"#,
-            values.len()
-        ))
-    }
-
-    /// The whole document, with `primitives` (a JSON array body) as mesh 0 and
-    /// `buffer_uri` as the buffer's URI.
-    fn json_with_buffer_uri(&self, primitives: &str, buffer_uri: &str) -> String {
-        self.document(primitives, &format!(r#", "uri": "{buffer_uri}""#))
-    }
-
-    /// The document as a GLB, the buffer in its binary chunk.
-    fn glb(&self, primitives: &str) -> Vec<u8> {
-        let mut json = self.document(primitives, "").into_bytes();
-        while !json.len().is_multiple_of(4) {
-            json.push(b' ');
-        }
-        let mut bin = self.bin.clone();
-        while !bin.len().is_multiple_of(4) {
-            bin.push(0);
-        }
-        let total = 12 + 8 + json.len() + 8 + bin.len();
-        let mut out = Vec::with_capacity(total);
-        out.extend_from_slice(b"glTF");
-        out.extend_from_slice(&2u32.to_le_bytes());
-        out.extend_from_slice(&(total as u32).to_le_bytes());
-        out.extend_from_slice(&(json.len() as u32).to_le_bytes());
-        out.extend_from_slice(b"JSON");
-        out.extend_from_slice(&json);
-        out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
-        out.extend_from_slice(b"BIN\0");
-        out.extend_from_slice(&bin);
-        out
-    }
-
-    fn document(&self, primitives: &str, buffer_uri: &str) -> String {
-        format!(
-            r#"{{
-  "asset": {{"version": "2.0"}},
-  "scene": 0,
-  "scenes": [{{"nodes": [0]}}],
-  "nodes": [{{"mesh": 0}}],
-  "meshes": [{{"name": "test", "primitives": [{primitives}]}}],
-  "buffers": [{{"byteLength": {}{buffer_uri}}}],
-  "bufferViews": [{}],
-  "accessors": [{}]
-}}"#,
-            self.bin.len(),
-            self.views.join(","),
-            self.accessors.join(",")
-        )
-    }
-
-    fn json(&self, primitives: &str) -> String {
-        let uri = format!("data:application/octet-stream;base64,{}", base64(&self.bin));
-        self.json_with_buffer_uri(primitives, &uri)
-    }
-}
-
 const QUAD: [[f32; 3]; 4] = [
     [0.0, 0.0, 0.0],
     [1.0, 0.0, 0.0],
     [0.0, 1.0, 0.0],
     [1.0, 1.0, 0.0],
 ];
-
-fn load_json(name: &str, json: &str) -> Result<Scene, LoadError> {
-    let dir = scratch(name);
-    let path = write(&dir, &format!("{name}.gltf"), json);
-    loaders::load(&path)
-}
 
 /// The MeshError inside a LoadError::Primitive, checking it names mesh 0, `primitive`.
 fn primitive_error(result: Result<Scene, LoadError>, primitive: usize) -> MeshError {
@@ -501,7 +344,7 @@ fn every_image_path_exists() {
                 ImageSource::Path(path) => {
                     assert!(path.is_file(), "{file}: {} does not exist", path.display())
                 }
-                ImageSource::Bytes { .. } => panic!("{file}: unexpected embedded image"),
+                other => panic!("{file}: unexpected image source {other:?}"),
             }
         }
         // Every texture reference points at an image.
@@ -721,7 +564,8 @@ fn gltf_without_normals_is_flat_shaded_and_ignores_its_tangents() {
     assert!(p.normals_reconstructed);
     assert_eq!(p.tangents, None);
     assert_eq!(scene.skipped.len(), 1);
-    assert!(scene.skipped[0].reason.contains("TANGENT ignored"));
+    assert_eq!(scene.skipped[0].part, "mesh 0 primitive 0 TANGENT");
+    assert!(scene.skipped[0].reason.contains("must be ignored"));
 }
 
 const QUAD_FOLDED: [[f32; 3]; 4] = [
@@ -1009,13 +853,13 @@ fn lines_are_skipped_and_reported() {
         "keeps the primitive's index in the file"
     );
     assert_eq!(scene.skipped.len(), 2);
-    assert_eq!((scene.skipped[0].mesh, scene.skipped[0].primitive), (0, 0));
+    assert_eq!(scene.skipped[0].part, "mesh 0 primitive 0");
     assert!(
         scene.skipped[0].reason.contains("LINES"),
         "{}",
         scene.skipped[0].reason
     );
-    assert_eq!((scene.skipped[1].mesh, scene.skipped[1].primitive), (0, 2));
+    assert_eq!(scene.skipped[1].part, "mesh 0 primitive 2");
     assert!(scene.skipped[1].reason.contains("POINTS"));
 }
 

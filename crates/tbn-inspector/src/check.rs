@@ -108,11 +108,7 @@ fn print_text(r: &FileReport, out: &mut impl Write) -> std::io::Result<()> {
         }
     }
     for s in &r.skipped {
-        writeln!(
-            out,
-            "  skipped mesh {} primitive {}: {}",
-            s.mesh, s.primitive, s.reason
-        )?;
+        writeln!(out, "  skipped {}: {}", s.part, s.reason)?;
     }
     writeln!(
         out,

@@ -117,6 +117,7 @@ pub fn default_scene() -> Scene {
             scale: 1.0,
         }),
         double_sided: false,
+        ..Default::default()
     };
     let mut torus = tbn_core::analytic::torus(96, 48, 0.7, 0.3, false).primitive;
     torus.material = Some(0);

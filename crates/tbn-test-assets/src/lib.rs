@@ -7,6 +7,9 @@
 
 use std::path::PathBuf;
 
+pub mod gltf;
+pub mod lenient;
+
 /// The assets folder, or `Err(path looked at)` when it is absent (callers skip with a
 /// notice naming it).
 pub fn dir() -> Result<PathBuf, PathBuf> {

@@ -401,6 +401,7 @@ fn convert_material(
         base_color_texture,
         normal_texture,
         double_sided: false,
+        ..Default::default()
     })
 }
 

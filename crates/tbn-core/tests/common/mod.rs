@@ -1,6 +1,9 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
+#[cfg(feature = "gltf")]
+pub mod gltf;
+
 use std::path::PathBuf;
 
 use glam::{Vec2, Vec3, Vec4};

@@ -1,231 +1,390 @@
-//! Accessors, checked before `gltf`'s reader touches them: component types, dimensions,
-//! ranges inside their buffers (sparse parts included), and element counts.
-
-use gltf::Accessor;
-use gltf::accessor::{DataType, Dimensions};
+//! Accessors, read by hand: component types (floats, and the integers of
+//! `KHR_mesh_quantization`, normalised or not), strides, sparse substitution, and
+//! accessors without a buffer view (zeros, as glTF says, sparse values on top). Every range is checked against its view and
+//! every count against [`MAX_ELEMENTS`] before anything is allocated.
 
 use super::super::MAX_ELEMENTS;
-use crate::error::MeshError;
+use super::Doc;
+use super::json::{Obj, element};
+use super::views::{View, view};
+use crate::error::{LoadError, MeshError};
 
-pub(super) fn unsupported(accessor: &Accessor<'_>, attribute: &str, reason: String) -> MeshError {
-    MeshError::UnsupportedAccessor {
-        attribute: attribute.to_owned(),
-        accessor: accessor.index(),
-        reason,
+/// An accessor's component type.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Component {
+    I8,
+    U8,
+    I16,
+    U16,
+    U32,
+    F32,
+}
+
+impl Component {
+    fn from_code(code: u64) -> Option<Component> {
+        Some(match code {
+            5120 => Component::I8,
+            5121 => Component::U8,
+            5122 => Component::I16,
+            5123 => Component::U16,
+            5125 => Component::U32,
+            5126 => Component::F32,
+            _ => return None,
+        })
+    }
+
+    pub(super) fn size(self) -> usize {
+        match self {
+            Component::I8 | Component::U8 => 1,
+            Component::I16 | Component::U16 => 2,
+            Component::U32 | Component::F32 => 4,
+        }
+    }
+
+    /// The value at the start of `b`, as f32: normalised integers map to [−1, 1] or
+    /// [0, 1] (glTF 2.0, "Animations" and `KHR_mesh_quantization`: signed values clamp at
+    /// −1), others convert as they are.
+    fn read(self, b: &[u8], normalized: bool) -> f32 {
+        let v = match self {
+            Component::I8 => f32::from(b[0] as i8),
+            Component::U8 => f32::from(b[0]),
+            Component::I16 => f32::from(i16::from_le_bytes([b[0], b[1]])),
+            Component::U16 => f32::from(u16::from_le_bytes([b[0], b[1]])),
+            Component::U32 => u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f32,
+            Component::F32 => return f32::from_le_bytes([b[0], b[1], b[2], b[3]]),
+        };
+        if !normalized {
+            return v;
+        }
+        match self {
+            Component::I8 => (v / 127.0).max(-1.0),
+            Component::U8 => v / 255.0,
+            Component::I16 => (v / 32767.0).max(-1.0),
+            Component::U16 => v / 65535.0,
+            Component::U32 => v / 4_294_967_295.0,
+            Component::F32 => v,
+        }
+    }
+
+    /// An unsigned integer value at the start of `b` (indices).
+    fn read_index(self, b: &[u8]) -> Option<u32> {
+        match self {
+            Component::U8 => Some(u32::from(b[0])),
+            Component::U16 => Some(u32::from(u16::from_le_bytes([b[0], b[1]]))),
+            Component::U32 => Some(u32::from_le_bytes([b[0], b[1], b[2], b[3]])),
+            _ => None,
+        }
     }
 }
 
-/// Checks an accessor's component type and dimensions.
-pub(super) fn check_type(
-    accessor: &Accessor<'_>,
-    attribute: &str,
-    ok: bool,
-    expected: &str,
-) -> Result<(), MeshError> {
-    if ok {
-        return Ok(());
-    }
-    Err(unsupported(
-        accessor,
-        attribute,
-        format!(
-            "expected {expected}, found {:?} {:?}{}",
-            accessor.dimensions(),
-            accessor.data_type(),
-            if accessor.normalized() {
-                " normalized"
-            } else {
-                ""
-            }
-        ),
-    ))
-}
-
-/// Checks that `count` elements of `element_size` bytes, `offset` bytes into `view`
-/// (at the view's stride), lie inside the view, and the view inside its buffer.
-pub(super) fn check_range(
-    view: &gltf::buffer::View<'_>,
+/// What an accessor says about its data.
+pub(super) struct Accessor {
+    pub(super) index: usize,
+    pub(super) count: usize,
+    pub(super) component: Component,
+    /// Components per element (1 for SCALAR … 4 for VEC4).
+    pub(super) dims: usize,
+    pub(super) normalized: bool,
+    view: Option<usize>,
     offset: usize,
-    count: usize,
-    element_size: usize,
-    accessor: &Accessor<'_>,
+    sparse: Option<serde_json::Value>,
+}
+
+/// Accessor `index`, as read for `attribute` (named in errors).
+pub(super) fn accessor(
+    doc: &Doc<'_>,
+    index: usize,
     attribute: &str,
-    buffers: &[Vec<u8>],
-) -> Result<(), MeshError> {
-    let out_of_bounds = |needed: usize, available: usize| MeshError::AccessorOutOfBounds {
-        attribute: attribute.to_owned(),
-        accessor: accessor.index(),
-        needed,
-        available,
+) -> Result<Accessor, ReadError> {
+    let what = format!("accessor {index} ({attribute})");
+    let a = element(doc.root, "accessors", index, &what).map_err(|m| doc.malformed(m))?;
+    let bad = |m: String| doc.malformed(m);
+    let count = a.uint("count").map_err(bad)?.unwrap_or(0);
+    let count = usize::try_from(count).unwrap_or(usize::MAX);
+    let code = a.uint("componentType").map_err(bad)?.unwrap_or(0);
+    let component = Component::from_code(code).ok_or_else(|| {
+        unsupported(
+            index,
+            attribute,
+            format!("componentType {code} is not a glTF component type"),
+        )
+    })?;
+    let dims = match a.string("type").map_err(bad)?.unwrap_or("") {
+        "SCALAR" => 1,
+        "VEC2" => 2,
+        "VEC3" => 3,
+        "VEC4" => 4,
+        "MAT2" => 4,
+        "MAT3" => 9,
+        "MAT4" => 16,
+        other => {
+            return Err(unsupported(
+                index,
+                attribute,
+                format!("type {other:?} is not a glTF type"),
+            ));
+        }
     };
-    let buffer_len = buffers.get(view.buffer().index()).map_or(0, Vec::len);
-    let view_end = view.offset().saturating_add(view.length());
-    if view_end > buffer_len {
-        return Err(out_of_bounds(view_end, buffer_len));
-    }
-    let stride = view.stride().unwrap_or(element_size);
-    if stride < element_size {
-        return Err(unsupported(
-            accessor,
-            attribute,
-            format!(
-                "buffer view {} has byteStride {stride}, less than the element size {element_size}",
-                view.index()
-            ),
-        ));
-    }
-    let needed = count
-        .checked_sub(1)
-        .and_then(|last| stride.checked_mul(last))
-        .and_then(|bytes| bytes.checked_add(offset))
-        .and_then(|bytes| bytes.checked_add(element_size))
-        .unwrap_or(usize::MAX);
-    if needed > view.length() {
-        return Err(out_of_bounds(needed, view.length()));
-    }
-    Ok(())
-}
-
-/// Everything `gltf`'s reader assumes about an accessor, checked: a non-zero count within
-/// [`MAX_ELEMENTS`], in-bounds base, sparse index and sparse value ranges, strides no
-/// smaller than an element, and sparse indices strictly increasing and below the count.
-pub(super) fn check_accessor(
-    accessor: &Accessor<'_>,
-    attribute: &str,
-    buffers: &[Vec<u8>],
-) -> Result<(), MeshError> {
-    let count = accessor.count();
     if count == 0 {
-        return Err(unsupported(accessor, attribute, "count is 0".into()));
+        return Err(unsupported(index, attribute, "count is 0".into()));
     }
-    let element_size = accessor.size();
-    if let Some(view) = accessor.view() {
-        check_range(
-            &view,
-            accessor.offset(),
-            count,
-            element_size,
-            accessor,
-            attribute,
-            buffers,
-        )?;
-    } else if accessor.sparse().is_none() {
-        return Err(unsupported(
-            accessor,
-            attribute,
-            "has neither a bufferView nor sparse storage".into(),
-        ));
-    }
-    if let Some(sparse) = accessor.sparse() {
-        check_sparse(accessor, &sparse, attribute, buffers)?;
-    }
-    if count > MAX_ELEMENTS {
-        return Err(MeshError::TooLarge {
-            what: "accessor elements",
-            count,
-            limit: MAX_ELEMENTS,
-        });
-    }
-    Ok(())
+    Ok(Accessor {
+        index,
+        count,
+        component,
+        dims,
+        normalized: a.boolean("normalized").map_err(bad)?.unwrap_or(false),
+        view: a.index("bufferView").map_err(bad)?,
+        offset: a.uint("byteOffset").map_err(bad)?.unwrap_or(0) as usize,
+        sparse: a.map.get("sparse").cloned(),
+    })
 }
 
-/// The sparse part of an accessor: counts, index and value ranges inside their buffers,
-/// and indices that increase strictly below the accessor's count.
-fn check_sparse(
-    accessor: &Accessor<'_>,
-    sparse: &gltf::accessor::sparse::Sparse<'_>,
-    attribute: &str,
-    buffers: &[Vec<u8>],
-) -> Result<(), MeshError> {
-    let count = accessor.count();
-    let element_size = accessor.size();
-    let sparse_count = sparse.count();
-    if sparse_count == 0 || sparse_count > count {
-        return Err(unsupported(
-            accessor,
-            attribute,
-            format!("sparse count {sparse_count} is not in 1..={count}"),
-        ));
+/// Why an attribute could not be read: a problem of the primitive's data (named with its
+/// mesh and primitive by the caller), or of the document.
+pub(super) enum ReadError {
+    Mesh(MeshError),
+    Load(LoadError),
+}
+
+impl From<LoadError> for ReadError {
+    fn from(e: LoadError) -> Self {
+        ReadError::Load(e)
     }
-    let indices = sparse.indices();
-    let index_view = indices.view();
-    let index_size = indices.index_type().size();
-    check_range(
-        &index_view,
-        indices.offset(),
-        sparse_count,
-        index_size,
+}
+
+impl From<MeshError> for ReadError {
+    fn from(e: MeshError) -> Self {
+        ReadError::Mesh(e)
+    }
+}
+
+/// An accessor problem.
+fn unsupported(accessor: usize, attribute: &str, reason: String) -> ReadError {
+    ReadError::Mesh(MeshError::UnsupportedAccessor {
+        attribute: attribute.to_owned(),
         accessor,
-        attribute,
-        buffers,
-    )?;
-    let values = sparse.values();
-    check_range(
-        &values.view(),
-        values.offset(),
-        sparse_count,
-        element_size,
-        accessor,
-        attribute,
-        buffers,
-    )?;
-    // In bounds by the check above; read them to check their order.
-    let stride = index_view.stride().unwrap_or(index_size);
-    let data = buffers
-        .get(index_view.buffer().index())
-        .and_then(|b| b.get(index_view.offset()..))
-        .unwrap_or_default();
-    let mut previous: Option<u64> = None;
-    for k in 0..sparse_count {
-        let at = k
+        reason,
+    })
+}
+
+impl Accessor {
+    fn element_size(&self) -> usize {
+        self.component.size() * self.dims
+    }
+
+    fn unsupported(&self, attribute: &str, reason: String) -> ReadError {
+        unsupported(self.index, attribute, reason)
+    }
+
+    /// Checks that `count` elements of `element_size` bytes every `stride` bytes from
+    /// `offset` lie inside `view`.
+    fn check_range(
+        &self,
+        attribute: &str,
+        view: &View,
+        offset: usize,
+        count: usize,
+        stride: usize,
+    ) -> Result<(), ReadError> {
+        let needed = (count - 1)
             .checked_mul(stride)
-            .and_then(|b| b.checked_add(indices.offset()));
-        let bytes = at.and_then(|at| data.get(at..at.checked_add(index_size)?));
-        let value = match bytes {
-            Some([a]) => u64::from(*a),
-            Some([a, b]) => u64::from(u16::from_le_bytes([*a, *b])),
-            Some([a, b, c, d]) => u64::from(u32::from_le_bytes([*a, *b, *c, *d])),
-            _ => {
-                return Err(unsupported(
-                    accessor,
+            .and_then(|n| n.checked_add(offset))
+            .and_then(|n| n.checked_add(self.element_size()));
+        match needed {
+            Some(n) if n <= view.length => Ok(()),
+            _ => Err(ReadError::Mesh(MeshError::AccessorOutOfBounds {
+                attribute: attribute.to_owned(),
+                accessor: self.index,
+                needed: needed.unwrap_or(usize::MAX),
+                available: view.length,
+            })),
+        }
+    }
+
+    /// Every element as `dims` f32 components, in one flat list.
+    pub(super) fn read_floats(
+        &self,
+        doc: &Doc<'_>,
+        attribute: &str,
+    ) -> Result<Vec<f32>, ReadError> {
+        let n = self.dims;
+        let size = self.component.size();
+        // The range is checked (or, without a view, the count bounded) before allocating.
+        let source = match self.view {
+            Some(v) => {
+                let view = view(doc, v)?;
+                let stride = view.stride.unwrap_or(self.element_size());
+                if stride < self.element_size() {
+                    return Err(self.unsupported(
+                        attribute,
+                        format!(
+                            "byteStride {stride} is smaller than an element ({} bytes)",
+                            self.element_size()
+                        ),
+                    ));
+                }
+                self.check_range(attribute, &view, self.offset, self.count, stride)?;
+                Some((view, stride))
+            }
+            // Without a view the accessor reads as zeros (glTF 2.0, "Accessors"), sparse
+            // values or an extension on top; its count is bounded by nothing else.
+            None if self.count > MAX_ELEMENTS => {
+                return Err(ReadError::Mesh(MeshError::TooLarge {
+                    what: "accessor elements",
+                    count: self.count,
+                    limit: MAX_ELEMENTS,
+                }));
+            }
+            None => None,
+        };
+        let mut out = vec![0.0f32; self.count * n];
+        if let Some((view, stride)) = source {
+            let bytes = view.bytes();
+            for (k, element) in out.chunks_exact_mut(n).enumerate() {
+                let at = self.offset + k * stride;
+                for (c, x) in element.iter_mut().enumerate() {
+                    *x = self
+                        .component
+                        .read(&bytes[at + c * size..], self.normalized);
+                }
+            }
+        }
+        if let Some(sparse) = &self.sparse {
+            self.apply_sparse(doc, attribute, sparse, &mut out)?;
+        }
+        Ok(out)
+    }
+
+    /// Sparse substitution: `count` (index, value) pairs, indices strictly increasing and
+    /// below the accessor's count, values packed tightly.
+    fn apply_sparse(
+        &self,
+        doc: &Doc<'_>,
+        attribute: &str,
+        sparse: &serde_json::Value,
+        out: &mut [f32],
+    ) -> Result<(), ReadError> {
+        let what = format!("accessor {} ({attribute}) sparse", self.index);
+        let s = Obj::new(&what, sparse).map_err(|m| doc.malformed(m))?;
+        let bad = |m: String| doc.malformed(m);
+        let count = s.uint("count").map_err(bad)?.unwrap_or(0) as usize;
+        if count == 0 || count > self.count {
+            return Err(self.unsupported(
+                attribute,
+                format!("sparse count {count} is not in 1..={}", self.count),
+            ));
+        }
+        let indices_what = format!("{what} indices");
+        let indices = s
+            .object("indices", &indices_what)
+            .map_err(bad)?
+            .ok_or_else(|| doc.malformed(format!("{what}: indices is missing")))?;
+        let values_what = format!("{what} values");
+        let values = s
+            .object("values", &values_what)
+            .map_err(bad)?
+            .ok_or_else(|| doc.malformed(format!("{what}: values is missing")))?;
+        let code = indices.uint("componentType").map_err(bad)?.unwrap_or(0);
+        let index_type = Component::from_code(code)
+            .filter(|c| matches!(c, Component::U8 | Component::U16 | Component::U32))
+            .ok_or_else(|| {
+                self.unsupported(
                     attribute,
-                    format!("sparse index #{k} cannot be read"),
+                    format!("sparse componentType {code} is not an index type"),
+                )
+            })?;
+        let index_view = view(doc, indices.required_index("bufferView").map_err(bad)?)?;
+        let index_offset = indices.uint("byteOffset").map_err(bad)?.unwrap_or(0) as usize;
+        let value_view = view(doc, values.required_index("bufferView").map_err(bad)?)?;
+        let value_offset = values.uint("byteOffset").map_err(bad)?.unwrap_or(0) as usize;
+        let isize_ = index_type.size();
+        let index_end = count
+            .checked_mul(isize_)
+            .and_then(|n| n.checked_add(index_offset));
+        if index_end.is_none_or(|e| e > index_view.length) {
+            return Err(self.unsupported(
+                attribute,
+                "sparse indices are past the end of their bufferView".into(),
+            ));
+        }
+        self.check_range(
+            attribute,
+            &value_view,
+            value_offset,
+            count,
+            self.element_size(),
+        )?;
+        let (ib, vb) = (index_view.bytes(), value_view.bytes());
+        let n = self.dims;
+        let size = self.component.size();
+        let mut previous: Option<u32> = None;
+        for k in 0..count {
+            let i = index_type
+                .read_index(&ib[index_offset + k * isize_..])
+                .unwrap_or(u32::MAX);
+            if i as usize >= self.count || previous.is_some_and(|p| i <= p) {
+                return Err(self.unsupported(
+                    attribute,
+                    format!(
+                        "sparse index #{k} is {i}: sparse indices must increase strictly and stay below the count {}",
+                        self.count
+                    ),
                 ));
             }
-        };
-        if value >= count as u64 || previous.is_some_and(|p| value <= p) {
-            return Err(unsupported(
-                accessor,
+            previous = Some(i);
+            let at = value_offset + k * self.element_size();
+            for c in 0..n {
+                out[i as usize * n + c] =
+                    self.component.read(&vb[at + c * size..], self.normalized);
+            }
+        }
+        Ok(())
+    }
+
+    /// Every element of a SCALAR unsigned accessor, as indices.
+    pub(super) fn read_indices(
+        &self,
+        doc: &Doc<'_>,
+        attribute: &str,
+    ) -> Result<Vec<u32>, ReadError> {
+        if self.dims != 1
+            || !matches!(
+                self.component,
+                Component::U8 | Component::U16 | Component::U32
+            )
+        {
+            return Err(self.unsupported(
                 attribute,
                 format!(
-                    "sparse index #{k} is {value}: sparse indices must increase strictly and stay below the count {count}"
+                    "expected SCALAR UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT, found {} {:?}",
+                    self.dims, self.component
                 ),
             ));
         }
-        previous = Some(value);
+        if self.sparse.is_some() || self.view.is_none() {
+            // Rare for indices: read through the general path, exactly (every index
+            // type is exact in f32 below 2^24; above, refuse).
+            let floats = self.read_floats(doc, attribute)?;
+            return floats
+                .into_iter()
+                .map(|f| {
+                    (f < 16_777_216.0).then_some(f as u32).ok_or_else(|| {
+                        self.unsupported(attribute, "sparse index values above 2^24".into())
+                    })
+                })
+                .collect();
+        }
+        let view = view(doc, self.view.unwrap_or_default())?;
+        let stride = view.stride.unwrap_or(self.element_size());
+        self.check_range(attribute, &view, self.offset, self.count, stride)?;
+        let bytes = view.bytes();
+        Ok((0..self.count)
+            .map(|k| {
+                self.component
+                    .read_index(&bytes[self.offset + k * stride..])
+                    .unwrap_or_default()
+            })
+            .collect())
     }
-    Ok(())
-}
-
-/// Collects what `gltf`'s reader yields, insisting on exactly `accessor.count()` elements.
-pub(super) fn collect<T, U>(
-    iter: Option<impl Iterator<Item = T>>,
-    accessor: &Accessor<'_>,
-    attribute: &str,
-    map: impl Fn(T) -> U,
-) -> Result<Vec<U>, MeshError> {
-    let iter = iter.ok_or_else(|| unsupported(accessor, attribute, "cannot be read".into()))?;
-    let out: Vec<U> = iter.map(map).collect();
-    if out.len() != accessor.count() {
-        return Err(unsupported(
-            accessor,
-            attribute,
-            format!("yielded {} of its {} elements", out.len(), accessor.count()),
-        ));
-    }
-    Ok(out)
-}
-
-pub(super) fn is_float(accessor: &Accessor<'_>, dimensions: Dimensions) -> bool {
-    accessor.data_type() == DataType::F32 && accessor.dimensions() == dimensions
 }

@@ -1,220 +1,277 @@
 //! Images, textures, samplers and materials: what the renderer samples and how.
+//!
+//! An image that cannot be had (a remote URI, KTX2/Basis data the renderer cannot show, a
+//! broken `data:` URI) does not stop the file: the textures that use it are dropped from
+//! their materials with a note in [`crate::Scene::skipped`], and the material is drawn
+//! without them.
 
-use std::path::Path;
 use std::sync::Arc;
 
 use glam::{Vec2, Vec4};
-use gltf::Document;
+use serde_json::Value;
 
-use super::uris::{decode_data_uri, uri_to_path};
+use super::Doc;
+use super::json::{Obj, element, top};
+use super::uris::{decode_data_uri, has_scheme, uri_to_path};
+use super::views::view;
 use crate::error::LoadError;
 use crate::mesh::{
     Filter, Image, ImageSource, Material, MinFilter, NormalTexture, Sampler, TextureRef,
     TextureTransform, WrapMode,
 };
 
-pub(super) fn load_images(
-    document: &Document,
-    buffers: &[Vec<u8>],
-    base_dir: Option<&Path>,
-    path: &Path,
-) -> Result<Vec<Image>, LoadError> {
-    let malformed = |message: String| LoadError::MalformedGltf {
-        path: path.to_owned(),
-        message,
-    };
-    let mut images = Vec::with_capacity(document.as_json().images.len());
-    for (i, image) in document.as_json().images.iter().enumerate() {
-        let mime_type = image.mime_type.as_ref().map(|m| m.0.clone());
-        let (name, source) = if let Some(view_index) = image.buffer_view {
-            let view = document.views().nth(view_index.value()).ok_or_else(|| {
-                malformed(format!("image {i}: no buffer view {}", view_index.value()))
-            })?;
-            let buffer = view.buffer().index();
-            let bytes = view
-                .offset()
-                .checked_add(view.length())
-                .and_then(|end| buffers.get(buffer)?.get(view.offset()..end))
-                .ok_or_else(|| LoadError::Buffer {
-                    path: path.to_owned(),
-                    buffer,
-                    message: format!(
-                        "image {i}: buffer view {} (offset {}, length {}) is past the end of the buffer",
-                        view.index(),
-                        view.offset(),
-                        view.length()
-                    ),
-                })?;
-            (
-                image.name.clone(),
-                ImageSource::Bytes {
-                    bytes: Arc::from(bytes),
-                    mime_type,
-                },
-            )
-        } else if let Some(uri) = &image.uri {
-            match decode_data_uri(uri) {
-                Some(decoded) => {
-                    let (bytes, uri_mime) =
-                        decoded.map_err(|m| malformed(format!("image {i}: {m}")))?;
-                    (
-                        image.name.clone(),
-                        ImageSource::Bytes {
-                            bytes: Arc::from(bytes),
-                            mime_type: mime_type.or(uri_mime),
-                        },
-                    )
-                }
-                None => (
-                    image.name.clone().or_else(|| Some(uri.clone())),
-                    ImageSource::Path(
-                        uri_to_path(uri, base_dir)
-                            .map_err(|m| malformed(format!("image {i}: {m}")))?,
-                    ),
-                ),
-            }
-        } else {
-            return Err(malformed(format!(
-                "image {i} has neither a uri nor a bufferView"
-            )));
-        };
-        images.push(Image { name, source });
+/// Every image of the document; one that cannot be had is kept as
+/// [`ImageSource::Unavailable`], with the reason.
+pub(super) fn load_images(doc: &Doc<'_>) -> Result<Vec<Image>, LoadError> {
+    let list = top(doc.root, "images").map_err(|m| doc.malformed(m))?;
+    let mut images = Vec::with_capacity(list.len());
+    for (i, value) in list.iter().enumerate() {
+        let what = format!("image {i}");
+        let image = Obj::new(&what, value).map_err(|m| doc.malformed(m))?;
+        let name = image.string("name").ok().flatten().map(str::to_owned);
+        let uri = image.string("uri").ok().flatten();
+        let source = image_source(doc, &image).unwrap_or_else(ImageSource::Unavailable);
+        if let ImageSource::Unavailable(reason) = &source {
+            doc.skip(what.clone(), reason.clone());
+        }
+        images.push(Image {
+            name: name.or_else(|| uri.filter(|u| !u.starts_with("data:")).map(str::to_owned)),
+            source,
+        });
     }
     Ok(images)
 }
 
-pub(super) fn texture_ref(info: &gltf::texture::Info<'_>) -> TextureRef {
-    TextureRef {
-        image: info.texture().source().index(),
-        tex_coord: info.tex_coord(),
-        transform: info.texture_transform().map(|t| TextureTransform {
-            offset: Vec2::from(t.offset()),
-            rotation: t.rotation(),
-            scale: Vec2::from(t.scale()),
-            tex_coord: t.tex_coord(),
-        }),
-        sampler: sampler(&info.texture()),
+/// Where an image's bytes are, or why they cannot be had.
+fn image_source(doc: &Doc<'_>, image: &Obj<'_>) -> Result<ImageSource, String> {
+    let mime_type = image.string("mimeType")?.map(str::to_owned);
+    if let Some(v) = image.index("bufferView")? {
+        let view = view(doc, v).map_err(|e| e.to_string())?;
+        return Ok(ImageSource::Bytes {
+            bytes: Arc::from(view.bytes()),
+            mime_type,
+        });
+    }
+    let Some(uri) = image.string("uri")? else {
+        return Err("has neither a uri nor a bufferView".into());
+    };
+    if let Some(decoded) = decode_data_uri(uri) {
+        let (bytes, uri_mime) = decoded?;
+        return Ok(ImageSource::Bytes {
+            bytes: Arc::from(bytes),
+            mime_type: mime_type.or(uri_mime),
+        });
+    }
+    if has_scheme(uri) {
+        return Err(format!("{uri:?} is a remote URI, which tbn does not fetch"));
+    }
+    Ok(ImageSource::Path(uri_to_path(uri, doc.base_dir)?))
+}
+
+/// The image a texture shows: `EXT_texture_webp`'s when there is one (the `image` crate
+/// decodes WebP), else `source`; `KHR_texture_basisu` alone cannot be shown.
+fn texture_image(doc: &Doc<'_>, texture: usize, images: &[Image]) -> Result<usize, String> {
+    let what = format!("texture {texture}");
+    let t = element(doc.root, "textures", texture, &what)?;
+    let ext_source = |name: &str| {
+        t.extension(name)
+            .and_then(|e| e.get("source"))
+            .and_then(Value::as_u64)
+            .map(|s| s as usize)
+    };
+    let image = ext_source("EXT_texture_webp")
+        .or(t.index("source")?)
+        .ok_or_else(|| {
+            if ext_source("KHR_texture_basisu").is_some() {
+                format!("{what} has only a KTX2 image (KHR_texture_basisu), which tbn cannot show")
+            } else {
+                format!("{what} has no image tbn can show")
+            }
+        })?;
+    match images.get(image).map(|i| &i.source) {
+        None => Err(format!("{what}: image {image} does not exist")),
+        Some(ImageSource::Unavailable(reason)) => Err(format!("{what}: image {image} {reason}")),
+        Some(_) => Ok(image),
     }
 }
 
-/// The texture's sampler as a value; a texture without one gets glTF's defaults (repeat,
-/// filters left to the renderer).
-pub(super) fn sampler(texture: &gltf::Texture<'_>) -> Sampler {
-    use gltf::texture::{MagFilter, MinFilter as M, WrappingMode};
-    let s = texture.sampler();
-    let wrap = |w: WrappingMode| match w {
-        WrappingMode::Repeat => WrapMode::Repeat,
-        WrappingMode::ClampToEdge => WrapMode::ClampToEdge,
-        WrappingMode::MirroredRepeat => WrapMode::MirroredRepeat,
+/// A texture's sampler as a value; without one, glTF's defaults (repeat, filters left to
+/// the renderer).
+fn sampler(doc: &Doc<'_>, texture: usize) -> Result<Sampler, String> {
+    let what = format!("texture {texture}");
+    let t = element(doc.root, "textures", texture, &what)?;
+    let Some(s) = t.index("sampler")? else {
+        return Ok(Sampler::default());
     };
-    Sampler {
-        wrap_s: wrap(s.wrap_s()),
-        wrap_t: wrap(s.wrap_t()),
-        mag_filter: s.mag_filter().map(|f| match f {
-            MagFilter::Nearest => Filter::Nearest,
-            MagFilter::Linear => Filter::Linear,
-        }),
-        min_filter: s.min_filter().map(|f| match f {
-            M::Nearest => MinFilter::Nearest,
-            M::Linear => MinFilter::Linear,
-            M::NearestMipmapNearest => MinFilter::NearestMipmapNearest,
-            M::LinearMipmapNearest => MinFilter::LinearMipmapNearest,
-            M::NearestMipmapLinear => MinFilter::NearestMipmapLinear,
-            M::LinearMipmapLinear => MinFilter::LinearMipmapLinear,
-        }),
-    }
-}
-
-/// Reads a `KHR_texture_transform` object from raw JSON (where `gltf` leaves it for
-/// `normalTexture`), with the extension's defaults.
-pub(super) fn parse_texture_transform(
-    value: &gltf::json::Value,
-) -> Result<TextureTransform, String> {
-    let object = value
-        .as_object()
-        .ok_or("KHR_texture_transform is not an object")?;
-    let vec2 = |key: &str, default: Vec2| -> Result<Vec2, String> {
-        let Some(v) = object.get(key) else {
-            return Ok(default);
-        };
-        match v.as_array().map(Vec::as_slice) {
-            Some([x, y]) => match (x.as_f64(), y.as_f64()) {
-                (Some(x), Some(y)) => Ok(Vec2::new(x as f32, y as f32)),
-                _ => Err(format!("KHR_texture_transform.{key} is not two numbers")),
-            },
-            _ => Err(format!("KHR_texture_transform.{key} is not two numbers")),
-        }
+    let what = format!("sampler {s}");
+    let s = element(doc.root, "samplers", s, &what)?;
+    let wrap = |key: &str| -> Result<WrapMode, String> {
+        Ok(match s.uint(key)? {
+            None | Some(10497) => WrapMode::Repeat,
+            Some(33071) => WrapMode::ClampToEdge,
+            Some(33648) => WrapMode::MirroredRepeat,
+            Some(other) => return Err(format!("{what}: {key} {other} is not a wrap mode")),
+        })
     };
-    let rotation = match object.get("rotation") {
-        None => 0.0,
-        Some(v) => v
-            .as_f64()
-            .ok_or("KHR_texture_transform.rotation is not a number")? as f32,
-    };
-    let tex_coord = match object.get("texCoord") {
+    let mag_filter = match s.uint("magFilter")? {
         None => None,
-        Some(v) => Some(
-            v.as_u64()
-                .and_then(|t| u32::try_from(t).ok())
-                .ok_or("KHR_texture_transform.texCoord is not a set index")?,
-        ),
+        Some(9728) => Some(Filter::Nearest),
+        Some(9729) => Some(Filter::Linear),
+        Some(other) => return Err(format!("{what}: magFilter {other} is not a filter")),
     };
+    let min_filter = match s.uint("minFilter")? {
+        None => None,
+        Some(9728) => Some(MinFilter::Nearest),
+        Some(9729) => Some(MinFilter::Linear),
+        Some(9984) => Some(MinFilter::NearestMipmapNearest),
+        Some(9985) => Some(MinFilter::LinearMipmapNearest),
+        Some(9986) => Some(MinFilter::NearestMipmapLinear),
+        Some(9987) => Some(MinFilter::LinearMipmapLinear),
+        Some(other) => return Err(format!("{what}: minFilter {other} is not a filter")),
+    };
+    Ok(Sampler {
+        wrap_s: wrap("wrapS")?,
+        wrap_t: wrap("wrapT")?,
+        mag_filter,
+        min_filter,
+    })
+}
+
+/// Reads a `KHR_texture_transform` object, with the extension's defaults.
+fn parse_texture_transform(value: &Value) -> Result<TextureTransform, String> {
+    let t = Obj::new("KHR_texture_transform", value)?;
+    let tex_coord = t
+        .uint("texCoord")?
+        .map(|c| c.min(u64::from(u32::MAX)) as u32);
     Ok(TextureTransform {
-        offset: vec2("offset", Vec2::ZERO)?,
-        rotation,
-        scale: vec2("scale", Vec2::ONE)?,
+        offset: Vec2::from(t.floats::<2>("offset")?.unwrap_or([0.0; 2])),
+        rotation: t.number("rotation")?.unwrap_or(0.0) as f32,
+        scale: Vec2::from(t.floats::<2>("scale")?.unwrap_or([1.0; 2])),
         tex_coord,
     })
 }
 
-pub(super) fn transform_is_finite(t: &Option<TextureTransform>) -> bool {
-    t.is_none_or(|t| t.offset.is_finite() && t.rotation.is_finite() && t.scale.is_finite())
+/// A textureInfo (`baseColorTexture`, `normalTexture` …) as a [`TextureRef`]; `None`, with
+/// a note, when its image cannot be shown.
+fn texture_ref(
+    doc: &Doc<'_>,
+    info: &Obj<'_>,
+    images: &[Image],
+    slot: &str,
+) -> Result<Option<TextureRef>, String> {
+    let texture = info.required_index("index")?;
+    let image = match texture_image(doc, texture, images) {
+        Ok(image) => image,
+        Err(reason) => {
+            doc.skip(slot.to_owned(), format!("dropped: {reason}"));
+            return Ok(None);
+        }
+    };
+    let transform = info
+        .extension("KHR_texture_transform")
+        .map(parse_texture_transform)
+        .transpose()
+        .map_err(|m| format!("{slot}: {m}"))?;
+    if transform
+        .is_some_and(|t| !(t.offset.is_finite() && t.rotation.is_finite() && t.scale.is_finite()))
+    {
+        return Err(format!("{slot}: KHR_texture_transform is not finite"));
+    }
+    Ok(Some(TextureRef {
+        image,
+        tex_coord: info.uint("texCoord")?.unwrap_or(0).min(u64::from(u32::MAX)) as u32,
+        transform,
+        sampler: sampler(doc, texture)?,
+    }))
 }
 
-pub(super) fn load_materials(document: &Document) -> Result<Vec<Material>, String> {
-    let mut materials = Vec::with_capacity(document.materials().len());
-    for material in document.materials() {
-        let i = material.index().unwrap_or_default();
-        let pbr = material.pbr_metallic_roughness();
-        let base_color_factor = Vec4::from_array(pbr.base_color_factor());
-        let base_color_texture = pbr.base_color_texture().map(|info| texture_ref(&info));
-        let normal_texture = match material.normal_texture() {
-            None => None,
-            Some(normal) => {
-                let transform = normal
-                    .extension_value("KHR_texture_transform")
-                    .map(parse_texture_transform)
-                    .transpose()
-                    .map_err(|m| format!("material {i}: normalTexture: {m}"))?;
-                Some(NormalTexture {
-                    texture: TextureRef {
-                        image: normal.texture().source().index(),
-                        tex_coord: normal.tex_coord(),
-                        transform,
-                        sampler: sampler(&normal.texture()),
-                    },
-                    scale: normal.scale(),
-                })
-            }
-        };
-        let finite = base_color_factor.is_finite()
-            && transform_is_finite(&base_color_texture.and_then(|t| t.transform))
-            && normal_texture
-                .is_none_or(|n| n.scale.is_finite() && transform_is_finite(&n.texture.transform));
-        if !finite {
-            return Err(format!(
-                "material {i}: a factor, scale or texture transform is not finite"
-            ));
-        }
-        materials.push(Material {
-            name: material.name().map(str::to_owned),
-            base_color_factor,
-            base_color_texture,
-            normal_texture,
-            double_sided: material.double_sided(),
-        });
+/// A normal-texture-like textureInfo (with `scale`) under `key` of `parent`.
+fn normal_texture(
+    doc: &Doc<'_>,
+    parent: &Obj<'_>,
+    key: &str,
+    scale_key: &str,
+    images: &[Image],
+    slot: &str,
+) -> Result<Option<NormalTexture>, String> {
+    let Some(info) = parent.object(key, slot)? else {
+        return Ok(None);
+    };
+    let scale = info.number(scale_key)?.unwrap_or(1.0) as f32;
+    if !scale.is_finite() {
+        return Err(format!("{slot}: {scale_key} is not finite"));
     }
-    Ok(materials)
+    Ok(texture_ref(doc, &info, images, slot)?.map(|texture| NormalTexture { texture, scale }))
+}
+
+/// Every material of the document.
+pub(super) fn load_materials(doc: &Doc<'_>, images: &[Image]) -> Result<Vec<Material>, LoadError> {
+    let list = top(doc.root, "materials").map_err(|m| doc.malformed(m))?;
+    list.iter()
+        .enumerate()
+        .map(|(i, v)| material(doc, i, v, images).map_err(|m| doc.malformed(m)))
+        .collect()
+}
+
+fn material(doc: &Doc<'_>, i: usize, value: &Value, images: &[Image]) -> Result<Material, String> {
+    let what = format!("material {i}");
+    let m = Obj::new(&what, value)?;
+    let pbr_what = format!("{what} pbrMetallicRoughness");
+    let pbr = m.object("pbrMetallicRoughness", &pbr_what)?;
+    let base_color_factor = match &pbr {
+        Some(p) => p.floats::<4>("baseColorFactor")?.unwrap_or([1.0; 4]),
+        None => [1.0; 4],
+    };
+    let base_slot = format!("{what} baseColorTexture");
+    let base_color_texture = match &pbr {
+        Some(p) => match p.object("baseColorTexture", &base_slot)? {
+            Some(info) => texture_ref(doc, &info, images, &base_slot)?,
+            None => None,
+        },
+        None => None,
+    };
+    let normal_slot = format!("{what} normalTexture");
+    let normal = normal_texture(doc, &m, "normalTexture", "scale", images, &normal_slot)?;
+    // The other textures that read a tangent space (for the policy and `tbn fix`).
+    let clearcoat_slot = format!("{what} clearcoatNormalTexture");
+    let clearcoat_normal_texture = match m.extension("KHR_materials_clearcoat") {
+        Some(c) => {
+            let c = Obj::new(&clearcoat_slot, c)?;
+            normal_texture(
+                doc,
+                &c,
+                "clearcoatNormalTexture",
+                "scale",
+                images,
+                &clearcoat_slot,
+            )?
+        }
+        None => None,
+    };
+    let anisotropy_slot = format!("{what} anisotropyTexture");
+    let anisotropy_texture = match m.extension("KHR_materials_anisotropy") {
+        Some(a) => {
+            let a = Obj::new(&anisotropy_slot, a)?;
+            match a.object("anisotropyTexture", &anisotropy_slot)? {
+                Some(info) => texture_ref(doc, &info, images, &anisotropy_slot)?,
+                None => None,
+            }
+        }
+        None => None,
+    };
+    let base_color_factor = Vec4::from_array(base_color_factor);
+    if !base_color_factor.is_finite() {
+        return Err(format!("{what}: baseColorFactor is not finite"));
+    }
+    Ok(Material {
+        name: m.string("name")?.map(str::to_owned),
+        base_color_factor,
+        base_color_texture,
+        normal_texture: normal,
+        clearcoat_normal_texture,
+        anisotropy_texture,
+        double_sided: m.boolean("doubleSided")?.unwrap_or(false),
+    })
 }
 
 #[cfg(test)]
@@ -223,15 +280,13 @@ mod tests {
 
     #[test]
     fn texture_transform_json() {
-        let value: gltf::json::Value =
-            gltf::json::deserialize::from_str(r#"{"scale":[3,3],"texCoord":1}"#).expect("json");
+        let value: Value = serde_json::from_str(r#"{"scale":[3,3],"texCoord":1}"#).expect("json");
         let t = parse_texture_transform(&value).expect("valid");
         assert_eq!(t.offset, Vec2::ZERO);
         assert_eq!(t.rotation, 0.0);
         assert_eq!(t.scale, Vec2::splat(3.0));
         assert_eq!(t.tex_coord, Some(1));
-        let bad: gltf::json::Value =
-            gltf::json::deserialize::from_str(r#"{"scale":[3]}"#).expect("json");
+        let bad: Value = serde_json::from_str(r#"{"scale":[3]}"#).expect("json");
         assert!(parse_texture_transform(&bad).is_err());
     }
 }

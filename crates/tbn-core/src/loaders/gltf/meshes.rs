@@ -1,27 +1,29 @@
-//! Meshes and their triangle primitives: attributes read through checked accessors, strips
-//! and fans turned into lists, flat normals where glTF asks for them.
-
-use std::path::Path;
+//! Meshes and their triangle primitives: attributes read through checked accessors
+//! (floats, or the integers of `KHR_mesh_quantization`), strips and fans turned into
+//! lists, flat normals where glTF asks for them. A primitive tbn cannot draw (points,
+//! lines, Draco-compressed data) is passed over with the reason.
 
 use glam::{Vec2, Vec3, Vec4};
-use gltf::Document;
-use gltf::accessor::{DataType, Dimensions};
-use gltf::mesh::{Mode, Semantic};
+use serde_json::Value;
 
 use super::super::{MAX_ELEMENTS, finish_primitive};
-use super::accessors::{check_accessor, check_type, collect, is_float};
+use super::Doc;
+use super::accessors::{Accessor, Component, ReadError, accessor};
+use super::json::{Obj, top};
 use crate::error::{LoadError, MeshError};
-use crate::mesh::{Mesh, MeshPrimitive, Primitive, Skipped, UvConvention};
+use crate::mesh::{Mesh, MeshPrimitive, Primitive, UvConvention};
 
-pub(super) fn mode_name(mode: Mode) -> &'static str {
+/// glTF's primitive modes by number.
+fn mode_name(mode: u64) -> String {
     match mode {
-        Mode::Points => "POINTS",
-        Mode::Lines => "LINES",
-        Mode::LineLoop => "LINE_LOOP",
-        Mode::LineStrip => "LINE_STRIP",
-        Mode::Triangles => "TRIANGLES",
-        Mode::TriangleStrip => "TRIANGLE_STRIP",
-        Mode::TriangleFan => "TRIANGLE_FAN",
+        0 => "POINTS".into(),
+        1 => "LINES".into(),
+        2 => "LINE_LOOP".into(),
+        3 => "LINE_STRIP".into(),
+        4 => "TRIANGLES".into(),
+        5 => "TRIANGLE_STRIP".into(),
+        6 => "TRIANGLE_FAN".into(),
+        other => format!("{other} (not a glTF mode)"),
     }
 }
 
@@ -55,135 +57,120 @@ pub(super) fn fan_to_list(fan: &[u32]) -> Vec<u32> {
     out
 }
 
+/// The component types an attribute may have: core glTF's, and
+/// `KHR_mesh_quantization`'s integers.
+fn allowed(attribute: &str, a: &Accessor) -> Result<(), &'static str> {
+    use Component::*;
+    let (dims, ok, expected) = match attribute {
+        "POSITION" => (
+            3,
+            matches!(a.component, F32 | I8 | U8 | I16 | U16),
+            "VEC3 FLOAT, or (quantized) BYTE / UNSIGNED_BYTE / SHORT / UNSIGNED_SHORT",
+        ),
+        "NORMAL" => (
+            3,
+            a.component == F32 || (matches!(a.component, I8 | I16) && a.normalized),
+            "VEC3 FLOAT, or (quantized) normalized BYTE / SHORT",
+        ),
+        "TANGENT" => (
+            4,
+            a.component == F32 || (matches!(a.component, I8 | I16) && a.normalized),
+            "VEC4 FLOAT, or (quantized) normalized BYTE / SHORT",
+        ),
+        _ => (
+            2,
+            matches!(a.component, F32 | I8 | U8 | I16 | U16),
+            "VEC2 FLOAT, normalized UNSIGNED_BYTE / UNSIGNED_SHORT, or (quantized) BYTE / SHORT",
+        ),
+    };
+    if a.dims == dims && ok && (a.component != F32 || !a.normalized) {
+        Ok(())
+    } else {
+        Err(expected)
+    }
+}
+
+/// Attribute `name` of a primitive, `N` floats per element.
+fn attribute<const N: usize>(
+    doc: &Doc<'_>,
+    attributes: &Obj<'_>,
+    name: &str,
+) -> Result<Option<Vec<[f32; N]>>, ReadError> {
+    let Some(index) = attributes.index(name).map_err(|m| doc.malformed(m))? else {
+        return Ok(None);
+    };
+    let a = accessor(doc, index, name)?;
+    if let Err(expected) = allowed(name, &a) {
+        return Err(ReadError::Mesh(MeshError::UnsupportedAccessor {
+            attribute: name.to_owned(),
+            accessor: index,
+            reason: format!(
+                "expected {expected}, found {} × {:?}{}",
+                a.dims,
+                a.component,
+                if a.normalized { " normalized" } else { "" }
+            ),
+        }));
+    }
+    let flat = a.read_floats(doc, name)?;
+    Ok(Some(
+        flat.chunks_exact(N)
+            .map(|c| std::array::from_fn(|k| c[k]))
+            .collect(),
+    ))
+}
+
 /// Reads a primitive: POSITION, NORMAL, every TEXCOORD_n, TANGENT and the indices, each
 /// through a checked accessor; strips and fans become lists.
-pub(super) fn read_primitive(
-    primitive: &gltf::Primitive<'_>,
-    buffers: &[Vec<u8>],
-) -> Result<Primitive, MeshError> {
-    let reader = primitive.reader(|buffer| buffers.get(buffer.index()).map(Vec::as_slice));
-    let accessor = primitive
-        .get(&Semantic::Positions)
+fn read_primitive(doc: &Doc<'_>, p: &Obj<'_>, mode: u64) -> Result<Primitive, ReadError> {
+    let what = format!("{} attributes", p.what);
+    let attributes = p
+        .object("attributes", &what)
+        .map_err(|m| doc.malformed(m))?
         .ok_or(MeshError::MissingAttribute("POSITION"))?;
-    let float3 = |accessor: &gltf::Accessor<'_>, name: &str| {
-        check_type(
-            accessor,
-            name,
-            is_float(accessor, Dimensions::Vec3),
-            "VEC3 FLOAT",
-        )?;
-        check_accessor(accessor, name, buffers)
-    };
-    float3(&accessor, "POSITION")?;
-    let positions = collect(reader.read_positions(), &accessor, "POSITION", Vec3::from)?;
-    let normals = match primitive.get(&Semantic::Normals) {
-        None => Vec::new(),
-        Some(accessor) => {
-            float3(&accessor, "NORMAL")?;
-            collect(reader.read_normals(), &accessor, "NORMAL", Vec3::from)?
+    let positions: Vec<Vec3> = attribute::<3>(doc, &attributes, "POSITION")?
+        .ok_or(MeshError::MissingAttribute("POSITION"))?
+        .into_iter()
+        .map(Vec3::from)
+        .collect();
+    let normals = attribute::<3>(doc, &attributes, "NORMAL")?
+        .map(|n| n.into_iter().map(Vec3::from).collect())
+        .unwrap_or_default();
+    let tangents = attribute::<4>(doc, &attributes, "TANGENT")?
+        .map(|t| t.into_iter().map(Vec4::from).collect());
+    let mut uv_sets = Vec::new();
+    for set in 0u32.. {
+        let Some(uvs) = attribute::<2>(doc, &attributes, &format!("TEXCOORD_{set}"))? else {
+            break;
+        };
+        uv_sets.push(uvs.into_iter().map(Vec2::from).collect());
+    }
+    let listed = match p.index("indices").map_err(|m| doc.malformed(m))? {
+        Some(i) => accessor(doc, i, "indices")?.read_indices(doc, "indices")?,
+        None => {
+            let n = u32::try_from(positions.len()).map_err(|_| MeshError::TooLarge {
+                what: "vertices",
+                count: positions.len(),
+                limit: MAX_ELEMENTS,
+            })?;
+            (0..n).collect()
         }
     };
-    let tangents = match primitive.get(&Semantic::Tangents) {
-        None => None,
-        Some(accessor) => {
-            let ok = is_float(&accessor, Dimensions::Vec4);
-            check_type(&accessor, "TANGENT", ok, "VEC4 FLOAT")?;
-            check_accessor(&accessor, "TANGENT", buffers)?;
-            Some(collect(
-                reader.read_tangents(),
-                &accessor,
-                "TANGENT",
-                Vec4::from,
-            )?)
-        }
-    };
-    let listed = read_indices(primitive, buffers, positions.len())?;
-    let indices = match primitive.mode() {
-        Mode::TriangleStrip => strip_to_list(&listed),
-        Mode::TriangleFan => fan_to_list(&listed),
+    let indices = match mode {
+        5 => strip_to_list(&listed),
+        6 => fan_to_list(&listed),
         _ => listed,
     };
     Ok(Primitive {
         positions,
         normals,
         normals_reconstructed: false,
-        uv_sets: read_uv_sets(primitive, buffers)?,
+        uv_sets,
         uv_convention: UvConvention::TopLeft,
         tangents,
         indices,
-        material: primitive.material().index(),
+        material: p.index("material").map_err(|m| doc.malformed(m))?,
     })
-}
-
-/// Every TEXCOORD_n, in order until the first missing set.
-fn read_uv_sets(
-    primitive: &gltf::Primitive<'_>,
-    buffers: &[Vec<u8>],
-) -> Result<Vec<Vec<Vec2>>, MeshError> {
-    let reader = primitive.reader(|buffer| buffers.get(buffer.index()).map(Vec::as_slice));
-    let mut uv_sets = Vec::new();
-    for set in 0u32.. {
-        let Some(accessor) = primitive.get(&Semantic::TexCoords(set)) else {
-            break;
-        };
-        let attribute = format!("TEXCOORD_{set}");
-        let ok = accessor.dimensions() == Dimensions::Vec2
-            && match accessor.data_type() {
-                DataType::F32 => true,
-                DataType::U8 | DataType::U16 => accessor.normalized(),
-                _ => false,
-            };
-        check_type(
-            &accessor,
-            &attribute,
-            ok,
-            "VEC2 FLOAT, or normalized UNSIGNED_BYTE / UNSIGNED_SHORT",
-        )?;
-        check_accessor(&accessor, &attribute, buffers)?;
-        let uvs = collect(
-            reader.read_tex_coords(set).map(|t| t.into_f32()),
-            &accessor,
-            &attribute,
-            Vec2::from,
-        )?;
-        uv_sets.push(uvs);
-    }
-    Ok(uv_sets)
-}
-
-/// The index list as the file gives it, or 0..n for a primitive without indices.
-fn read_indices(
-    primitive: &gltf::Primitive<'_>,
-    buffers: &[Vec<u8>],
-    vertex_count: usize,
-) -> Result<Vec<u32>, MeshError> {
-    let reader = primitive.reader(|buffer| buffers.get(buffer.index()).map(Vec::as_slice));
-    let Some(accessor) = primitive.indices() else {
-        let n = u32::try_from(vertex_count).map_err(|_| MeshError::TooLarge {
-            what: "vertices",
-            count: vertex_count,
-            limit: MAX_ELEMENTS,
-        })?;
-        return Ok((0..n).collect());
-    };
-    let ok = accessor.dimensions() == Dimensions::Scalar
-        && matches!(
-            accessor.data_type(),
-            DataType::U8 | DataType::U16 | DataType::U32
-        );
-    check_type(
-        &accessor,
-        "indices",
-        ok,
-        "SCALAR UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT",
-    )?;
-    check_accessor(&accessor, "indices", buffers)?;
-    collect(
-        reader.read_indices().map(|i| i.into_u32()),
-        &accessor,
-        "indices",
-        |i| i,
-    )
 }
 
 /// glTF 2.0, "Meshes": "When normals are not specified, client implementations MUST
@@ -218,63 +205,95 @@ pub(super) fn flat_without_normals(
     Ok((primitive, had_tangents))
 }
 
-pub(super) fn load_meshes(
-    document: &Document,
-    buffers: &[Vec<u8>],
-    path: &Path,
-) -> Result<(Vec<Mesh>, Vec<Skipped>), LoadError> {
-    let mut meshes = Vec::with_capacity(document.meshes().len());
-    let mut skipped = Vec::new();
-    for mesh in document.meshes() {
-        let m = mesh.index();
-        let mut primitives = Vec::with_capacity(mesh.primitives().len());
-        for primitive in mesh.primitives() {
-            let p = primitive.index();
-            let mode = primitive.mode();
-            if !matches!(
-                mode,
-                Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan
-            ) {
-                skipped.push(Skipped {
-                    mesh: m,
-                    primitive: p,
-                    reason: format!("mode {} is not a triangle mode", mode_name(mode)),
+/// Every mesh of the document, with the triangle primitives it can draw.
+pub(super) fn load_meshes(doc: &Doc<'_>) -> Result<Vec<Mesh>, LoadError> {
+    let list = top(doc.root, "meshes").map_err(|m| doc.malformed(m))?;
+    let mut meshes = Vec::with_capacity(list.len());
+    for (m, value) in list.iter().enumerate() {
+        let what = format!("mesh {m}");
+        let mesh = Obj::new(&what, value).map_err(|e| doc.malformed(e))?;
+        let list = mesh.list("primitives").map_err(|e| doc.malformed(e))?;
+        let mut primitives = Vec::with_capacity(list.len());
+        for (p, value) in list.iter().enumerate() {
+            if let Some(primitive) = load_primitive(doc, m, p, value)? {
+                primitives.push(MeshPrimitive {
+                    index: p,
+                    primitive,
                 });
-                continue;
             }
-            let primitive = read_primitive(&primitive, buffers)
-                .and_then(|read| {
-                    let (flat, ignored_tangents) = flat_without_normals(read)?;
-                    if ignored_tangents {
-                        skipped.push(Skipped {
-                            mesh: m,
-                            primitive: p,
-                            reason: "TANGENT ignored: the primitive has no NORMAL, so it is \
-                                     flat-shaded and its stored tangents must be ignored \
-                                     (glTF 2.0, Meshes)"
-                                .into(),
-                        });
-                    }
-                    Ok(flat)
-                })
-                .and_then(finish_primitive)
-                .map_err(|source| LoadError::Primitive {
-                    path: path.to_owned(),
-                    mesh: m,
-                    primitive: p,
-                    source,
-                })?;
-            primitives.push(MeshPrimitive {
-                index: p,
-                primitive,
-            });
         }
         meshes.push(Mesh {
-            name: mesh.name().map(str::to_owned),
+            name: mesh.string("name").ok().flatten().map(str::to_owned),
             primitives,
         });
     }
-    Ok((meshes, skipped))
+    Ok(meshes)
+}
+
+/// Primitive `p` of mesh `m`, or `None` (noted) when it is not one tbn can draw.
+fn load_primitive(
+    doc: &Doc<'_>,
+    m: usize,
+    p: usize,
+    value: &Value,
+) -> Result<Option<Primitive>, LoadError> {
+    let what = format!("mesh {m} primitive {p}");
+    let prim = Obj::new(&what, value).map_err(|e| doc.malformed(e))?;
+    let mode = prim
+        .uint("mode")
+        .map_err(|e| doc.malformed(e))?
+        .unwrap_or(4);
+    if !matches!(mode, 4..=6) {
+        let reason = format!("mode {} is not a triangle mode", mode_name(mode));
+        doc.skip(what, reason);
+        return Ok(None);
+    }
+    if prim.extension("KHR_draco_mesh_compression").is_some() && !has_plain_position(doc, &prim) {
+        doc.skip(
+            what,
+            "Draco-compressed (KHR_draco_mesh_compression): not decoded",
+        );
+        return Ok(None);
+    }
+    if prim.list("targets").is_ok_and(|t| !t.is_empty()) {
+        doc.skip(
+            format!("{what} morph targets"),
+            "ignored: the base shape is shown",
+        );
+    }
+    let named = |source: MeshError| LoadError::Primitive {
+        path: doc.path.to_owned(),
+        mesh: m,
+        primitive: p,
+        source,
+    };
+    let read = match read_primitive(doc, &prim, mode) {
+        Ok(read) => read,
+        Err(ReadError::Mesh(e)) => return Err(named(e)),
+        Err(ReadError::Load(e)) => return Err(e),
+    };
+    let (flat, ignored_tangents) = flat_without_normals(read).map_err(named)?;
+    if ignored_tangents {
+        doc.skip(
+            format!("{what} TANGENT"),
+            "ignored: the primitive has no NORMAL, so it is flat-shaded and its stored \
+             tangents must be ignored (glTF 2.0, Meshes)",
+        );
+    }
+    finish_primitive(flat).map(Some).map_err(named)
+}
+
+/// Whether the primitive's POSITION accessor has data of its own (a Draco primitive may
+/// carry uncompressed fallback accessors).
+fn has_plain_position(doc: &Doc<'_>, prim: &Obj<'_>) -> bool {
+    let index = prim
+        .map
+        .get("attributes")
+        .and_then(|a| a.get("POSITION"))
+        .and_then(Value::as_u64);
+    index
+        .and_then(|i| doc.root.get("accessors")?.get(i as usize))
+        .is_some_and(|a| a.get("bufferView").is_some() || a.get("sparse").is_some())
 }
 
 #[cfg(test)]

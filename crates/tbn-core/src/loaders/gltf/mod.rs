@@ -1,24 +1,103 @@
-//! glTF 2.0 loader (`.gltf` JSON and `.glb` binary).
+//! glTF 2.0 loader (`.gltf` JSON and `.glb` binary), lenient about what tbn does not use.
 //!
-//! Buffers are resolved here (the GLB binary chunk, `data:` URIs, files next to the asset),
-//! never through `gltf::import`, so no image is decoded. Every accessor is bounds-checked
-//! before `gltf`'s reader touches it: a malformed file gives a typed [`LoadError`] naming
-//! the file, mesh, primitive, attribute and accessor, never a panic.
+//! The document is parsed into a `serde_json::Value` and read for the parts a scene needs
+//! — meshes, their accessors, materials, textures, samplers, images and the default
+//! scene's nodes — each checked as it is read. Nothing else is validated or resolved:
+//! animations, skins, cameras, unused buffers and textures and unknown extensions never
+//! stop a file from loading, and what was passed over goes into [`Scene::skipped`]. (The
+//! `gltf` crate's typed document refuses a file as a whole on the first field of an
+//! unexpected type; a `Value` also keeps every byte of what a writer does not touch.)
+//!
+//! Supported on top of the core specification: `KHR_mesh_quantization` (integer
+//! attributes, normalised or not), `EXT_meshopt_compression` (decoded with meshoptimizer,
+//! feature `meshopt`), sparse accessors and accessors without a buffer view,
+//! `KHR_texture_transform`, and `EXT_texture_webp`. Buffers are resolved lazily (the GLB
+//! binary chunk, `data:` URIs, files next to the asset); no image is decoded. A file that
+//! *requires* an extension tbn cannot honour for its geometry (Draco, instancing) is
+//! refused with the extension's name. Every error names the file and the object and field
+//! at fault, and no input makes the loader panic.
 
 mod accessors;
+mod container;
+mod json;
 mod materials;
 mod meshes;
 mod nodes;
 mod uris;
+mod views;
 
+use std::cell::RefCell;
+use std::collections::HashMap;
 use std::path::Path;
+use std::sync::Arc;
 
-use gltf::Document;
-use gltf::json::validation::Checked;
-use gltf::mesh::Semantic;
+use serde_json::{Map, Value};
 
 use crate::error::LoadError;
-use crate::mesh::{Scene, SourceFormat};
+use crate::mesh::{Scene, Skipped, SourceFormat};
+
+/// Extensions whose meaning tbn applies (or that change nothing it draws).
+const UNDERSTOOD: [&str; 5] = [
+    "KHR_texture_transform",
+    "KHR_mesh_quantization",
+    "EXT_meshopt_compression",
+    "KHR_meshopt_compression",
+    "EXT_texture_webp",
+];
+
+/// Extensions that change the geometry in a way tbn does not decode: a file that requires
+/// one cannot be shown as it means.
+const GEOMETRY_UNSUPPORTED: [(&str, &str); 2] = [
+    (
+        "KHR_draco_mesh_compression",
+        "Draco-compressed geometry is not decoded",
+    ),
+    (
+        "EXT_mesh_gpu_instancing",
+        "GPU instancing of nodes is not expanded",
+    ),
+];
+
+/// A document being loaded: its JSON, its binary chunk, and the buffers and views read so
+/// far.
+pub(super) struct Doc<'a> {
+    pub(super) path: &'a Path,
+    pub(super) base_dir: Option<&'a Path>,
+    pub(super) root: &'a Map<String, Value>,
+    pub(super) bin: Option<&'a [u8]>,
+    buffers: RefCell<HashMap<usize, Arc<[u8]>>>,
+    decoded_views: RefCell<HashMap<usize, Arc<[u8]>>>,
+    /// What was passed over, with the reason.
+    pub(super) skipped: RefCell<Vec<Skipped>>,
+}
+
+impl Doc<'_> {
+    /// A malformed-document error about this file.
+    pub(super) fn malformed(&self, message: String) -> LoadError {
+        LoadError::MalformedGltf {
+            path: self.path.to_owned(),
+            message,
+        }
+    }
+
+    /// Records that `part` was passed over, and why.
+    pub(super) fn skip(&self, part: impl Into<String>, reason: impl Into<String>) {
+        self.skipped.borrow_mut().push(Skipped {
+            part: part.into(),
+            reason: reason.into(),
+        });
+    }
+
+    /// The bytes of buffer `index`, read once.
+    pub(super) fn buffer(&self, index: usize) -> Result<Arc<[u8]>, LoadError> {
+        if let Some(b) = self.buffers.borrow().get(&index) {
+            return Ok(b.clone());
+        }
+        let b = uris::load_buffer(self, index)?;
+        self.buffers.borrow_mut().insert(index, b.clone());
+        Ok(b)
+    }
+}
 
 /// Loads a `.gltf` or `.glb` file; buffers and images are resolved relative to its folder.
 pub fn load(path: &Path) -> Result<Scene, LoadError> {
@@ -44,72 +123,96 @@ pub fn load_slice(
         path: path.to_owned(),
         message,
     };
-    let format = if bytes.starts_with(b"glTF") {
-        check_glb_header(bytes).map_err(malformed)?;
-        SourceFormat::Glb
+    let (format, json, bin) = if bytes.starts_with(b"glTF") {
+        let glb = container::split(bytes).map_err(malformed)?;
+        (SourceFormat::Glb, glb.json, glb.bin)
     } else {
-        SourceFormat::Gltf
+        (SourceFormat::Gltf, bytes, None)
     };
-    let gltf::Gltf { document, blob } =
-        gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| malformed(e.to_string()))?;
-    let mut root = document.into_json();
-    prepare_json(&mut root).map_err(malformed)?;
-    let document = Document::from_json(root).map_err(|e| malformed(e.to_string()))?;
-
-    let buffers = uris::resolve_buffers(&document, blob, base_dir, path)?;
-    let images = materials::load_images(&document, &buffers, base_dir, path)?;
-    let materials = materials::load_materials(&document).map_err(malformed)?;
-    let (meshes, skipped) = meshes::load_meshes(&document, &buffers, path)?;
-    let instances = nodes::load_instances(&document).map_err(malformed)?;
+    let value: Value =
+        serde_json::from_slice(json).map_err(|e| malformed(format!("invalid JSON: {e}")))?;
+    let root = value
+        .as_object()
+        .ok_or_else(|| malformed("the document is not a JSON object".into()))?;
+    let doc = Doc {
+        path,
+        base_dir,
+        root,
+        bin,
+        buffers: RefCell::default(),
+        decoded_views: RefCell::default(),
+        skipped: RefCell::default(),
+    };
+    check_extensions(&doc)?;
+    note_unused_parts(&doc);
+    let images = materials::load_images(&doc)?;
+    let materials = materials::load_materials(&doc, &images)?;
+    let meshes = meshes::load_meshes(&doc)?;
+    let instances = nodes::load_instances(&doc)?;
     Ok(Scene {
         format,
         meshes,
         materials,
         images,
         instances,
-        skipped,
+        skipped: doc.skipped.into_inner(),
     })
 }
 
-/// Checks the 12-byte GLB header far enough that `gltf`'s parser cannot underflow on it.
-fn check_glb_header(bytes: &[u8]) -> Result<(), String> {
-    let length = bytes
-        .get(8..12)
-        .and_then(|b| <[u8; 4]>::try_from(b).ok())
-        .map(u32::from_le_bytes)
-        .ok_or_else(|| format!("GLB header truncated ({} bytes)", bytes.len()))?;
-    if length < 20 {
-        return Err(format!(
-            "GLB header declares a total length of {length} bytes, less than a header and one chunk"
-        ));
+/// Refuses a file that requires an extension tbn cannot honour for its geometry; notes the
+/// other extensions it does not apply.
+fn check_extensions(doc: &Doc<'_>) -> Result<(), LoadError> {
+    let required = json::strings(doc.root, "extensionsRequired");
+    for name in &required {
+        if let Some((_, reason)) = GEOMETRY_UNSUPPORTED.iter().find(|(n, _)| n == name) {
+            return Err(LoadError::UnsupportedExtension {
+                path: doc.path.to_owned(),
+                extension: (*name).to_owned(),
+                reason: (*reason).to_owned(),
+            });
+        }
+        if (*name == "EXT_meshopt_compression" || *name == "KHR_meshopt_compression")
+            && !cfg!(feature = "meshopt")
+        {
+            return Err(LoadError::UnsupportedExtension {
+                path: doc.path.to_owned(),
+                extension: (*name).to_owned(),
+                reason: "meshopt decoding was not compiled in (cargo feature `meshopt`)".into(),
+            });
+        }
+    }
+    for name in json::strings(doc.root, "extensionsUsed") {
+        if UNDERSTOOD.contains(&name) {
+            continue;
+        }
+        let reason = if name.starts_with("KHR_materials_") {
+            "material extension: tbn shades with the base colour and normal map only"
+        } else if required.contains(&name) {
+            "required by the file but not applied by tbn"
+        } else {
+            "not applied by tbn"
+        };
+        doc.skip(format!("extension {name}"), reason);
     }
     Ok(())
 }
 
-/// Fixes up the raw JSON before `gltf` validates it: drops vertex attributes whose
-/// semantic `gltf` does not know (application-specific `_NAME` attributes are valid glTF
-/// but would fail validation), and checks the one index that `gltf`'s validation reads
-/// unchecked (POSITION's accessor).
-fn prepare_json(root: &mut gltf::json::Root) -> Result<(), String> {
-    let accessor_count = root.accessors.len();
-    for (m, mesh) in root.meshes.iter_mut().enumerate() {
-        for (p, primitive) in mesh.primitives.iter_mut().enumerate() {
-            primitive
-                .attributes
-                .retain(|semantic, _| matches!(semantic, Checked::Valid(_)));
-            if let Some(index) = primitive
-                .attributes
-                .get(&Checked::Valid(Semantic::Positions))
-                && index.value() >= accessor_count
-            {
-                return Err(format!(
-                    "mesh {m} primitive {p}: POSITION refers to accessor {}, but there are only {accessor_count}",
-                    index.value()
-                ));
-            }
+/// Notes the top-level parts a scene of tbn's leaves out.
+fn note_unused_parts(doc: &Doc<'_>) {
+    for (key, reason) in [
+        ("animations", "not played: meshes are shown at rest"),
+        (
+            "skins",
+            "not applied: skinned meshes are shown in their bind pose",
+        ),
+        ("cameras", "not used: tbn frames the scene itself"),
+    ] {
+        if let Some(n) = doc.root.get(key).and_then(Value::as_array).map(Vec::len)
+            && n > 0
+        {
+            doc.skip(format!("{n} {key}"), reason);
         }
     }
-    Ok(())
 }
 
 #[cfg(test)]
@@ -120,5 +223,30 @@ mod tests {
     fn short_glb_header_is_an_error() {
         assert!(load_slice(b"glTF\x02\0\0\0\x04\0\0\0", None, Path::new("x.glb")).is_err());
         assert!(load_slice(b"glTF", None, Path::new("x.glb")).is_err());
+    }
+
+    #[test]
+    fn a_required_geometry_extension_is_refused_by_name() {
+        let json = br#"{"asset":{"version":"2.0"},"extensionsUsed":["KHR_draco_mesh_compression"],
+            "extensionsRequired":["KHR_draco_mesh_compression"]}"#;
+        match load_slice(json, None, Path::new("d.gltf")) {
+            Err(LoadError::UnsupportedExtension { extension, .. }) => {
+                assert_eq!(extension, "KHR_draco_mesh_compression");
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn unused_parts_and_unknown_extensions_are_noted_not_refused() {
+        let json = br#"{"asset":{"version":"2.0"},"extensionsUsed":["EXT_whatever"],
+            "animations":[{"channels":[{"sampler":0,"target":{"path":"pointer"}}],"samplers":[]}],
+            "cameras":[{"type":"perspective"}]}"#;
+        let scene = load_slice(json, None, Path::new("a.gltf")).expect("loads");
+        let parts: Vec<&str> = scene.skipped.iter().map(|s| s.part.as_str()).collect();
+        assert_eq!(
+            parts,
+            ["extension EXT_whatever", "1 animations", "1 cameras"]
+        );
     }
 }

@@ -2,9 +2,10 @@
 //! external `.bin` files.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
-use gltf::Document;
-
+use super::Doc;
+use super::json::element;
 use crate::error::LoadError;
 
 /// Decodes `%XX` escapes (RFC 3986); a `%` not followed by two hex digits is kept as it is.
@@ -77,68 +78,62 @@ pub(super) fn uri_to_path(uri: &str, base_dir: Option<&Path>) -> Result<PathBuf,
     })
 }
 
-pub(super) fn resolve_buffers(
-    document: &Document,
-    mut blob: Option<Vec<u8>>,
-    base_dir: Option<&Path>,
-    path: &Path,
-) -> Result<Vec<Vec<u8>>, LoadError> {
-    let buffer_error = |buffer: usize, message: String| LoadError::Buffer {
-        path: path.to_owned(),
-        buffer,
+/// The bytes of buffer `index`: the GLB binary chunk (a buffer without `uri`), a `data:`
+/// URI, or a file beside the asset. Read only when an accessor, view or image needs it, so
+/// a buffer nothing reads (a remote one, a meshopt fallback without data) never stops a
+/// file from loading.
+pub(super) fn load_buffer(doc: &Doc<'_>, index: usize) -> Result<Arc<[u8]>, LoadError> {
+    let error = |message: String| LoadError::Buffer {
+        path: doc.path.to_owned(),
+        buffer: index,
         message,
     };
-    // Where the GLB binary chunk went, for a second buffer that (against the spec) also
-    // refers to it.
-    let mut bin_buffer: Option<usize> = None;
-    let mut buffers: Vec<Vec<u8>> = Vec::with_capacity(document.buffers().len());
-    for buffer in document.buffers() {
-        let index = buffer.index();
-        let data = match buffer.source() {
-            gltf::buffer::Source::Bin => match blob.take() {
-                Some(bin) => {
-                    bin_buffer = Some(index);
-                    bin
-                }
-                None => bin_buffer
-                    .and_then(|b| buffers.get(b))
-                    .cloned()
-                    .ok_or_else(|| {
-                        buffer_error(
-                            index,
-                            "has no uri, and the file has no GLB binary chunk".into(),
-                        )
-                    })?,
-            },
-            gltf::buffer::Source::Uri(uri) => match decode_data_uri(uri) {
-                Some(decoded) => decoded.map_err(|m| buffer_error(index, m))?.0,
+    let what = format!("buffer {index}");
+    let buffer = element(doc.root, "buffers", index, &what).map_err(&error)?;
+    let length = buffer.uint("byteLength").map_err(&error)?.unwrap_or(0);
+    let data: Arc<[u8]> = match buffer.string("uri").map_err(&error)? {
+        None => {
+            if buffer.extension("EXT_meshopt_compression").is_some()
+                || buffer.extension("KHR_meshopt_compression").is_some()
+            {
+                return Err(error(
+                    "has no data: it is the fallback of EXT_meshopt_compression, read only \
+                     through compressed views"
+                        .into(),
+                ));
+            }
+            match doc.bin {
+                Some(bin) => Arc::from(bin),
                 None => {
-                    if base_dir.is_none() {
-                        return Err(buffer_error(
-                            index,
-                            format!(
-                                "refers to the external file {uri:?}, but no base folder was given"
-                            ),
-                        ));
-                    }
-                    let file = uri_to_path(uri, base_dir).map_err(|m| buffer_error(index, m))?;
-                    std::fs::read(&file).map_err(|source| LoadError::Io { path: file, source })?
+                    return Err(error(
+                        "has no uri, and the file has no GLB binary chunk".into(),
+                    ));
                 }
-            },
-        };
-        if data.len() < buffer.length() {
-            return Err(buffer_error(
-                index,
-                format!(
-                    "byteLength is {}, but only {} bytes are there",
-                    buffer.length(),
-                    data.len()
-                ),
-            ));
+            }
         }
-        buffers.push(data);
+        Some(uri) => match decode_data_uri(uri) {
+            Some(decoded) => Arc::from(decoded.map_err(&error)?.0),
+            None => {
+                if doc.base_dir.is_none() {
+                    return Err(error(format!(
+                        "refers to the external file {uri:?}, but no base folder was given"
+                    )));
+                }
+                let file = uri_to_path(uri, doc.base_dir).map_err(&error)?;
+                let bytes =
+                    std::fs::read(&file).map_err(|source| LoadError::Io { path: file, source })?;
+                Arc::from(bytes)
+            }
+        },
+    };
+    // Data longer than byteLength is allowed (a GLB chunk is padded to 4 bytes).
+    if (data.len() as u64) < length {
+        return Err(error(format!(
+            "byteLength is {length}, but only {} bytes are there",
+            data.len()
+        )));
     }
-    Ok(buffers)
+    Ok(data)
 }
 
 #[cfg(test)]
