@@ -72,7 +72,7 @@ fn repo_root() -> Result<PathBuf> {
 fn cargo(root: &Path, args: &[&str]) -> Result<()> {
     eprintln!("xtask: cargo {}", args.join(" "));
     let mut command = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
-    GPU_ENV.with(|e| {
+    TEST_ENV.with(|e| {
         for (k, v) in e.borrow().iter() {
             command.env(k, v);
         }
@@ -101,6 +101,7 @@ fn test(root: &Path, extra: &[String]) -> Result<()> {
         );
     }
     prepare_gpu()?;
+    node_tools(root);
     cargo(root, &["fmt", "--all", "--", "--check"])?;
     cargo(
         root,
@@ -288,6 +289,48 @@ fn snapshots(root: &Path, accept: bool) -> Result<()> {
     Ok(())
 }
 
+/// The npm packages of `xtask/node-tools` (gltfpack, the Khronos validator, glTF
+/// Transform): the peers and checkers some tests run.
+const NODE_TOOLS: &str = "xtask/node-tools";
+
+/// Installs [`NODE_TOOLS`] with `npm ci` unless the installed ones match the lock file
+/// (Node and npm come from apt when missing and this runs as root), and points the tests
+/// at them with `TBN_NODE_TOOLS`. Without npm the tests that need them skip with a notice.
+fn node_tools(root: &Path) {
+    let dir = root.join(NODE_TOOLS);
+    let lock = std::fs::read(dir.join("package-lock.json")).unwrap_or_default();
+    let stamp = dir.join("node_modules/.tbn-installed-lock");
+    let installed = std::fs::read(&stamp).is_ok_and(|s| s == lock);
+    if !installed {
+        let have_npm = || {
+            Command::new("npm")
+                .arg("--version")
+                .output()
+                .is_ok_and(|o| o.status.success())
+        };
+        let npm = have_npm() || (can_apt() && apt_install(&["nodejs", "npm"]) && have_npm());
+        if !npm {
+            eprintln!(
+                "xtask: no npm: the tests that run gltfpack and the glTF validator will skip"
+            );
+            return;
+        }
+        eprintln!("xtask: npm ci in {}", dir.display());
+        let ok = Command::new("npm")
+            .args(["ci", "--no-audit", "--no-fund", "--loglevel=error"])
+            .current_dir(&dir)
+            .status()
+            .is_ok_and(|s| s.success());
+        if !ok || std::fs::write(&stamp, &lock).is_err() {
+            eprintln!("xtask: npm ci failed: the tests that run node tools will skip");
+            return;
+        }
+    }
+    let modules = dir.join("node_modules").to_string_lossy().into_owned();
+    eprintln!("xtask: node tools at {modules}");
+    TEST_ENV.with(|e| e.borrow_mut().push(("TBN_NODE_TOOLS", modules)));
+}
+
 /// Mesa's lavapipe: Vulkan on the CPU, deterministic run to run.
 const LAVAPIPE_ICD: &str = "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json";
 
@@ -315,20 +358,24 @@ fn prepare_gpu() -> Result<()> {
     ensure_xvfb();
     eprintln!("xtask: image tests pinned to lavapipe ({LAVAPIPE_ICD}, WGPU_BACKEND=vulkan)");
     // `std::env::set_var` is unsafe in edition 2024, so the variables go on each command.
-    GPU_ENV.with(|e| {
-        e.borrow_mut().extend([
-            ("VK_ICD_FILENAMES", LAVAPIPE_ICD),
-            ("WGPU_BACKEND", "vulkan"),
-            ("NODEVICE_SELECT", "1"),
-            // Debian's validation layers report a false SPIR-V error on every shader.
-            ("WGPU_DEBUG", "0"),
-        ])
+    TEST_ENV.with(|e| {
+        e.borrow_mut().extend(
+            [
+                ("VK_ICD_FILENAMES", LAVAPIPE_ICD),
+                ("WGPU_BACKEND", "vulkan"),
+                ("NODEVICE_SELECT", "1"),
+                // Debian's validation layers report a false SPIR-V error on every shader.
+                ("WGPU_DEBUG", "0"),
+            ]
+            .map(|(k, v)| (k, v.to_owned())),
+        )
     });
     Ok(())
 }
 
 thread_local! {
-    static GPU_ENV: std::cell::RefCell<Vec<(&'static str, &'static str)>> =
+    /// Environment for every cargo command: the GPU pins and where the node tools are.
+    static TEST_ENV: std::cell::RefCell<Vec<(&'static str, String)>> =
         const { std::cell::RefCell::new(Vec::new()) };
 }
 

@@ -312,3 +312,16 @@ fn a_png_that_claims_100000_squared_is_refused_without_allocating() {
     }
     assert!(started.elapsed() < std::time::Duration::from_secs(2));
 }
+
+#[test]
+fn every_broken_class_is_refused_naming_the_file_and_the_fault() {
+    for case in lenient::broken() {
+        let e = error_text(load_json(case.name, &case.json));
+        assert!(
+            e.contains(&format!("{}.gltf", case.name)),
+            "{}: {e}",
+            case.name
+        );
+        assert!(e.contains(case.names), "{}: {e}", case.name);
+    }
+}

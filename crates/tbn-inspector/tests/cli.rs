@@ -326,3 +326,83 @@ fn screenshot_under_xvfb_is_not_blank() {
         );
     }
 }
+
+/// The mean absolute difference, per channel, of two same-sized PNGs (in 1/255).
+fn mean_difference(a: &Path, b: &Path) -> f64 {
+    let a = image::open(a).expect("a PNG").to_rgb8();
+    let b = image::open(b).expect("a PNG").to_rgb8();
+    assert_eq!(a.dimensions(), b.dimensions());
+    let sum: u64 = a
+        .as_raw()
+        .iter()
+        .zip(b.as_raw())
+        .map(|(x, y)| u64::from(x.abs_diff(*y)))
+        .sum();
+    sum as f64 / a.as_raw().len() as f64
+}
+
+/// What gltfpack users ship: ToyCar after `gltfpack -cc` (quantized attributes,
+/// meshopt-compressed buffers, both required extensions) is checked and renders like the
+/// original, within 4/255 on average in `lit` at 512 × 512. Needs the shared assets and
+/// the node tools (`cargo xtask test` installs them); skipped with a notice without.
+#[test]
+fn toycar_packed_by_gltfpack_checks_and_renders_like_the_original() {
+    let out = scratch("gltfpack");
+    let Some(packed) = tbn_test_assets::toycar_packed_or_skip(&out) else {
+        return;
+    };
+    let Some(dir) = assets() else { return };
+    let original = dir.join("ToyCar/glTF/ToyCar.gltf");
+    // The file really is what the issue is about.
+    let bytes = std::fs::read(&packed).expect("packed file");
+    let text = String::from_utf8_lossy(&bytes);
+    for ext in ["EXT_meshopt_compression", "KHR_mesh_quantization"] {
+        assert!(text.contains(ext), "gltfpack wrote no {ext}");
+    }
+    // It opens: exit 0 or 1 (findings: gltfpack's default 12-bit UVs give some triangles
+    // zero UV area), never 2 (cannot load).
+    let o = tbn(&["check", packed.to_str().unwrap()], &out);
+    let report = stdout(&o);
+    assert!(
+        matches!(o.status.code(), Some(0 | 1)),
+        "{report}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        report.contains("1 mesh, 3 primitives, 3 materials"),
+        "{report}"
+    );
+    let render = |file: &Path, png: &Path| {
+        let o = tbn(
+            &[
+                "render",
+                file.to_str().unwrap(),
+                "--view",
+                "lit",
+                "--size",
+                "512x512",
+                "--force",
+                "--out",
+                png.to_str().unwrap(),
+            ],
+            &out,
+        );
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    };
+    let (a, b) = (out.join("original.png"), out.join("packed.png"));
+    render(&original, &a);
+    render(&packed, &b);
+    let mean = mean_difference(&a, &b);
+    eprintln!("ToyCar vs gltfpack -cc, lit 512x512: mean difference {mean:.3}/255");
+    assert!(mean < 4.0, "mean difference {mean:.3}/255");
+    // A blank pair would agree too: the car covers a good part of the frame.
+    let img = image::open(&a).expect("a PNG").to_rgb8();
+    let bg = *img.get_pixel(0, 0);
+    let drawn = img.pixels().filter(|p| **p != bg).count();
+    assert!(drawn > 512 * 512 / 10, "{drawn} pixels drawn");
+}

@@ -457,3 +457,54 @@ fn a_scene_that_cannot_be_drawn_says_why_instead_of_waiting() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Each class of file the loader refuses (`tbn_test_assets::lenient::broken`) is reported
+/// naming its fault, and the scene that was open stays open.
+#[test]
+fn every_class_of_broken_file_reports_and_keeps_the_scene() {
+    let Some(mut h) = harness(Loaded::builtin(), Settings::default(), 1000.0, 800.0) else {
+        return;
+    };
+    settle(&mut h);
+    let dir = std::env::temp_dir().join(format!("tbn-gui-broken-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    for case in tbn_test_assets::lenient::broken() {
+        let file = dir.join(format!("{}.gltf", case.name));
+        std::fs::write(&file, &case.json).expect("writes");
+        let ctx = h.ctx.clone();
+        h.state_mut().open(&file, &ctx);
+        settle(&mut h);
+        let e = h.state().error().expect("an error").to_owned();
+        assert!(e.contains(case.names), "{}: {e}", case.name);
+        assert_eq!(h.state().title(), "built-in brick scene", "{}", case.name);
+        assert!(h.query_by_label_contains("cannot open").is_some());
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Every valid lenient fixture and ToyCar after `gltfpack -cc` open without an error (the
+/// latter needs the shared assets and the node tools).
+#[test]
+fn lenient_files_and_gltfpack_output_open() {
+    let Some(mut h) = harness(Loaded::builtin(), Settings::default(), 1000.0, 800.0) else {
+        return;
+    };
+    settle(&mut h);
+    let dir = std::env::temp_dir().join(format!("tbn-gui-lenient-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let mut files = Vec::new();
+    for (name, json) in tbn_test_assets::lenient::valid() {
+        let file = dir.join(format!("{name}.gltf"));
+        std::fs::write(&file, json).expect("writes");
+        files.push(file);
+    }
+    files.extend(tbn_test_assets::toycar_packed_or_skip(&dir));
+    for file in files {
+        let ctx = h.ctx.clone();
+        h.state_mut().open(&file, &ctx);
+        settle(&mut h);
+        assert_eq!(h.state().error(), None, "{}", file.display());
+        assert_eq!(h.state().title(), file.display().to_string());
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

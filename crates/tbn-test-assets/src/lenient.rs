@@ -303,3 +303,71 @@ pub fn valid() -> Vec<(&'static str, String)> {
         ("draco_used_not_required", draco(false)),
     ]
 }
+
+/// A broken file and what its error must name.
+pub struct Broken {
+    /// File stem.
+    pub name: &'static str,
+    /// The document.
+    pub json: String,
+    /// Text the error names (besides the file): the object and the field or extension.
+    pub names: &'static str,
+}
+
+/// One broken file per class of refusal: a required geometry extension tbn cannot
+/// decode, a field of the wrong kind, a reference to nothing, a buffer a mesh needs that
+/// cannot be read, a broken compressed stream, a quantized type glTF does not allow.
+pub fn broken() -> Vec<Broken> {
+    let (b, position) = triangle();
+    let good = b.json(&positions_only(position));
+    let mut remote = Builder::default();
+    remote.more_buffers.push(REMOTE_BUFFER.into());
+    remote
+        .views
+        .push(r#"{"buffer": 1, "byteLength": 36}"#.into());
+    let p = remote.accessor(
+        r#"{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}"#
+            .into(),
+    );
+    vec![
+        Broken {
+            name: "draco_required",
+            json: draco(true),
+            names: "KHR_draco_mesh_compression",
+        },
+        Broken {
+            name: "bad_component_type",
+            json: good.replacen(r#""componentType":5126"#, r#""componentType":5127"#, 1),
+            names: "accessor 0 (POSITION): componentType 5127",
+        },
+        Broken {
+            name: "missing_mesh",
+            json: good.replacen(r#""nodes": [{"mesh": 0}]"#, r#""nodes": [{"mesh": 3}]"#, 1),
+            names: "node 0: mesh 3 does not exist",
+        },
+        Broken {
+            name: "remote_buffer_read",
+            json: remote.json(&positions_only(p)),
+            names: "https://example.com/far.bin",
+        },
+        Broken {
+            name: "meshopt_bad_mode",
+            json: meshopt_compressed()
+                .replace(r#""mode":"TRIANGLES""#, r#""mode":"TRIANGLE_SOUP""#),
+            names: "bufferView 1: EXT_meshopt_compression: mode \"TRIANGLE_SOUP\"",
+        },
+        Broken {
+            name: "unnormalized_byte_normal",
+            json: quantized().replace(
+                r#""componentType":5120,"count":3,"type":"VEC3","normalized":true"#,
+                r#""componentType":5120,"count":3,"type":"VEC3","normalized":false"#,
+            ),
+            names: "NORMAL",
+        },
+        Broken {
+            name: "not_json",
+            json: good[..good.len() / 2].to_owned(),
+            names: "JSON",
+        },
+    ]
+}
