@@ -133,6 +133,9 @@ pub fn run(args: &Args, out: &mut impl Write) -> anyhow::Result<u8> {
         ..Default::default()
     };
     let gpu = renderer.upload(&scene, &upload)?;
+    for notice in &gpu.notices {
+        eprintln!("tbn render: {notice}");
+    }
     let camera = parse_camera(&args.camera, gpu.bounds)?;
     let options = RenderOptions {
         view,

@@ -505,6 +505,13 @@ fn lenient_files_and_gltfpack_output_open() {
         settle(&mut h);
         assert_eq!(h.state().error(), None, "{}", file.display());
         assert_eq!(h.state().title(), file.display().to_string());
+        // What the loader passed over is listed with the diagnostics.
+        if file.ends_with("unused_parts.gltf") {
+            assert!(
+                h.query_by_label_contains("skipped extension KHR_lights_punctual")
+                    .is_some()
+            );
+        }
     }
     std::fs::remove_dir_all(&dir).ok();
 }

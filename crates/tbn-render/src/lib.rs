@@ -56,6 +56,19 @@ pub enum RenderError {
     /// A GPU operation failed.
     #[error("GPU error: {0}")]
     Gpu(String),
+    /// Something is larger than this GPU allows: a buffer over `max_buffer_size`, a
+    /// target over `max_texture_dimension_2d`.
+    #[error("{what} needs {size}; this GPU allows at most {limit} ({limit_name})")]
+    TooLarge {
+        /// What it is: `primitive 2's positions (12000000 vertices)`.
+        what: String,
+        /// Its size, in the unit of the limit.
+        size: u64,
+        /// The device's limit.
+        limit: u64,
+        /// The name of the `wgpu::Limits` field.
+        limit_name: &'static str,
+    },
     /// A material refers to an image the scene lacks.
     #[error("material refers to image {0}, which the scene does not have")]
     MissingImage(usize),

@@ -140,6 +140,8 @@ pub fn placed_primitives(scene: &Scene) -> Vec<Placed> {
 pub struct PreparedScene {
     pub(crate) primitives: Vec<PreparedPrimitive>,
     pub(crate) textures: Vec<Arc<TextureData>>,
+    /// What each of `textures` is, for notices: `image 3 ('normal.png')`.
+    pub(crate) texture_names: Vec<String>,
     /// Bounds of the placed geometry (world space).
     pub bounds: Bounds,
     /// The decision made for each primitive, in upload order.
@@ -194,6 +196,8 @@ struct TextureTable<'a> {
     scene: &'a Scene,
     cache: &'a TextureCache,
     textures: Vec<Arc<TextureData>>,
+    /// What each of `textures` is (see [`PreparedScene::texture_names`]).
+    names: Vec<String>,
     positions: HashMap<(usize, TextureUse), usize>,
 }
 
@@ -227,6 +231,15 @@ impl TextureTable<'_> {
                     }
                 };
                 self.textures.push(data);
+                let name = self
+                    .scene
+                    .images
+                    .get(texture.image)
+                    .and_then(|i| i.name.as_deref());
+                self.names.push(match name {
+                    Some(n) => format!("image {} ('{n}')", texture.image),
+                    None => format!("image {}", texture.image),
+                });
                 self.positions.insert(key, self.textures.len() - 1);
                 self.textures.len() - 1
             }
@@ -354,6 +367,7 @@ pub fn prepare_with(
         scene,
         cache,
         textures: Vec::new(),
+        names: Vec::new(),
         positions: HashMap::new(),
     };
     let mut primitives = Vec::new();
@@ -394,6 +408,7 @@ pub fn prepare_with(
     Ok(PreparedScene {
         primitives,
         textures: table.textures,
+        texture_names: table.names,
         bounds: Bounds::of(points),
         decisions,
         placed,

@@ -56,8 +56,20 @@ pub struct Renderer {
 impl Renderer {
     /// Creates its own device on the first adapter wgpu finds (honouring `WGPU_BACKEND`,
     /// `WGPU_ADAPTER_NAME`; lavapipe when it is the only Vulkan driver), and records every
-    /// uncaptured validation error (see [`Renderer::take_errors`]).
+    /// uncaptured validation error (see [`Renderer::take_errors`]). The device has wgpu's
+    /// downlevel limits raised to the adapter's texture sizes and buffer size.
     pub fn new_headless() -> Result<Self, RenderError> {
+        Self::new_headless_with_limits(|adapter| wgpu::Limits {
+            max_buffer_size: adapter.max_buffer_size,
+            ..wgpu::Limits::downlevel_defaults().using_resolution(adapter.clone())
+        })
+    }
+
+    /// [`Renderer::new_headless`] with the device limits that `limits` makes of the
+    /// adapter's (tests use it to stand in for a smaller GPU).
+    pub fn new_headless_with_limits(
+        limits: impl FnOnce(&wgpu::Limits) -> wgpu::Limits,
+    ) -> Result<Self, RenderError> {
         let instance =
             wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
         let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
@@ -71,7 +83,7 @@ impl Renderer {
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("tbn-render"),
             required_features: wgpu::Features::empty(),
-            required_limits: wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits()),
+            required_limits: limits(&adapter.limits()),
             ..Default::default()
         }))
         .map_err(|e| RenderError::NoDevice(e.to_string()))?;
@@ -152,19 +164,34 @@ impl Renderer {
         scene: &Scene,
         options: &UploadOptions,
     ) -> Result<GpuScene, RenderError> {
-        Ok(self.upload_prepared(&crate::prepare(scene, options)?))
+        self.upload_prepared(&crate::prepare(scene, options)?)
     }
 
     /// Creates the buffers, textures and bind groups of a prepared scene.
-    pub fn upload_prepared(&mut self, prepared: &PreparedScene) -> GpuScene {
+    ///
+    /// A buffer larger than the device's `max_buffer_size` is refused before anything is
+    /// created ([`RenderError::TooLarge`]); a texture larger than `max_texture_dimension_2d`
+    /// is drawn smaller, with a [`GpuScene::notices`] entry; an out-of-memory or validation
+    /// error on the way is returned as [`RenderError::Gpu`], not left to the device's
+    /// handler.
+    pub fn upload_prepared(&mut self, prepared: &PreparedScene) -> Result<GpuScene, RenderError> {
+        crate::upload::check_buffers(prepared, &self.device.limits())?;
         self.uploads += 1;
-        Uploader {
+        let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let validation = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let scene = Uploader {
             device: &self.device,
             queue: &self.queue,
             layouts: &self.layouts,
             samplers: &mut self.samplers,
         }
-        .upload(prepared, self.uploads)
+        .upload(prepared, self.uploads);
+        let invalid = pollster::block_on(validation.pop());
+        let out_of_memory = pollster::block_on(oom.pop());
+        match out_of_memory.or(invalid) {
+            Some(e) => Err(RenderError::Gpu(e.to_string())),
+            None => Ok(scene),
+        }
     }
 
     /// A colour + depth target of the given size.
@@ -403,6 +430,28 @@ impl Renderer {
         width: u32,
         height: u32,
     ) -> Result<image::RgbaImage, RenderError> {
+        let side = self.device.limits().max_texture_dimension_2d;
+        if width.max(height) > side {
+            return Err(RenderError::TooLarge {
+                what: format!("a {width}x{height} image (pixels per side)"),
+                size: u64::from(width.max(height)),
+                limit: u64::from(side),
+                limit_name: "max_texture_dimension_2d",
+            });
+        }
+        // The read-back buffer: rows padded to wgpu's copy alignment.
+        let row = u64::from(width.max(1) * 4)
+            .next_multiple_of(u64::from(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT));
+        let bytes = row * u64::from(height.max(1));
+        let max_buffer = self.device.limits().max_buffer_size;
+        if bytes > max_buffer {
+            return Err(RenderError::TooLarge {
+                what: format!("reading back a {width}x{height} image (bytes)"),
+                size: bytes,
+                limit: max_buffer,
+                limit_name: "max_buffer_size",
+            });
+        }
         let target = self.target(width, height);
         self.render(scene, camera, options, &target);
         self.read(&target)

@@ -80,6 +80,9 @@ pub struct GpuScene {
     pub max_diff_deg: f32,
     /// Each primitive, in upload order.
     pub placed: Vec<Placed>,
+    /// What the upload changed to fit the device, for the user: textures drawn smaller
+    /// than their images because they exceed `max_texture_dimension_2d`.
+    pub notices: Vec<String>,
 }
 
 /// What an upload needs of the renderer.
@@ -97,16 +100,28 @@ struct Bound {
 }
 
 impl Uploader<'_> {
-    /// Creates a texture with every mip level of `data`.
-    fn texture(&self, data: &TextureData, label: &str) -> wgpu::Texture {
+    /// Creates a texture from the mip levels of `data`, leaving out the largest ones while
+    /// they exceed the device's `max_texture_dimension_2d` (the next level is the image
+    /// box-filtered to half size, so that is a downscale). Returns the texture and how many
+    /// levels were left out.
+    fn texture(&self, data: &TextureData, label: &str) -> (wgpu::Texture, u32) {
+        let max_side = self.device.limits().max_texture_dimension_2d.max(1);
+        let mut skip = 0u32;
+        while (skip as usize) + 1 < data.levels.len()
+            && (data.width >> skip).max(data.height >> skip) > max_side
+        {
+            skip += 1;
+        }
+        let (width, height) = ((data.width >> skip).max(1), (data.height >> skip).max(1));
+        let levels = &data.levels[skip as usize..];
         let texture = self.device.create_texture(&wgpu::TextureDescriptor {
             label: Some(label),
             size: wgpu::Extent3d {
-                width: data.width,
-                height: data.height,
+                width,
+                height,
                 depth_or_array_layers: 1,
             },
-            mip_level_count: data.levels.len() as u32,
+            mip_level_count: levels.len() as u32,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
             format: data.format,
@@ -114,9 +129,9 @@ impl Uploader<'_> {
             view_formats: &[],
         });
         let texel = data.format.block_copy_size(None).unwrap_or(4);
-        for (level, bytes) in data.levels.iter().enumerate() {
-            let w = (data.width >> level).max(1);
-            let h = (data.height >> level).max(1);
+        for (level, bytes) in levels.iter().enumerate() {
+            let w = (width >> level).max(1);
+            let h = (height >> level).max(1);
             self.queue.write_texture(
                 wgpu::TexelCopyTextureInfo {
                     texture: &texture,
@@ -137,7 +152,7 @@ impl Uploader<'_> {
                 },
             );
         }
-        texture
+        (texture, skip)
     }
 
     fn vertex_buffer(&self, label: &str, bytes: &[u8]) -> wgpu::Buffer {
@@ -184,21 +199,35 @@ impl Uploader<'_> {
         }
     }
 
-    /// Creates the buffers, textures and bind groups of a prepared scene.
+    /// Creates the buffers, textures and bind groups of a prepared scene (which
+    /// [`check_buffers`] has passed).
     pub(crate) fn upload(&mut self, prepared: &PreparedScene, id: u64) -> GpuScene {
-        let white = self.texture(
+        let (white, _) = self.texture(
             &textures::solid([255; 4], wgpu::TextureFormat::Rgba8UnormSrgb),
             "white",
         );
-        let flat = self.texture(
+        let (flat, _) = self.texture(
             &textures::solid([128, 128, 255, 255], wgpu::TextureFormat::Rgba8Unorm),
             "flat",
         );
-        let gpu_textures: Vec<wgpu::Texture> = prepared
-            .textures
-            .iter()
-            .map(|t| self.texture(t, "material texture"))
-            .collect();
+        let mut notices = Vec::new();
+        let mut gpu_textures = Vec::with_capacity(prepared.textures.len());
+        for (t, name) in prepared.textures.iter().zip(&prepared.texture_names) {
+            let (texture, skipped) = self.texture(t, "material texture");
+            if skipped > 0 {
+                let size = texture.size();
+                notices.push(format!(
+                    "{name} is {}x{}, more than this GPU's max_texture_dimension_2d ({}): \
+                     drawn at {}x{}",
+                    t.width,
+                    t.height,
+                    self.device.limits().max_texture_dimension_2d,
+                    size.width,
+                    size.height
+                ));
+            }
+            gpu_textures.push(texture);
+        }
         let camera = self.uniform_buffer("camera", std::mem::size_of::<CameraUniform>());
         let mut primitives = Vec::with_capacity(prepared.primitives.len());
         for p in &prepared.primitives {
@@ -225,6 +254,7 @@ impl Uploader<'_> {
             decisions: prepared.decisions.clone(),
             max_diff_deg: prepared.max_diff_deg,
             placed: prepared.placed.clone(),
+            notices,
         }
     }
 
@@ -317,4 +347,44 @@ impl Uploader<'_> {
             line_bind_group,
         }
     }
+}
+
+/// Refuses a prepared scene with a buffer larger than the device's `max_buffer_size`,
+/// naming the primitive and the stream, before anything is created.
+pub(crate) fn check_buffers(
+    prepared: &PreparedScene,
+    limits: &wgpu::Limits,
+) -> Result<(), crate::RenderError> {
+    fn bytes<T>(v: &[T]) -> u64 {
+        std::mem::size_of_val(v) as u64
+    }
+    for (i, p) in prepared.primitives.iter().enumerate() {
+        let vertices = p.positions.len();
+        let streams = [
+            ("positions", bytes(&p.positions)),
+            ("normals", bytes(&p.normals)),
+            ("UVs", bytes(&p.uvs)),
+            ("base colour UVs", p.base_uvs.as_deref().map_or(0, bytes)),
+            ("tangents", p.tangents.as_deref().map_or(0, bytes)),
+            ("bitangents", p.bitangents.as_deref().map_or(0, bytes)),
+            ("method differences", p.diff.as_deref().map_or(0, bytes)),
+            ("indices", bytes(&p.indices)),
+        ];
+        for (stream, size) in streams {
+            if size > limits.max_buffer_size {
+                let count = if stream == "indices" {
+                    format!("{} indices", p.indices.len())
+                } else {
+                    format!("{vertices} vertices")
+                };
+                return Err(crate::RenderError::TooLarge {
+                    what: format!("primitive {i}'s {stream} buffer ({count}, bytes)"),
+                    size,
+                    limit: limits.max_buffer_size,
+                    limit_name: "max_buffer_size",
+                });
+            }
+        }
+    }
+    Ok(())
 }

@@ -25,14 +25,16 @@ impl Inspector {
             let auto = self.settings.diff_top_deg.is_none();
             let mut manual = !auto;
             ui.horizontal(|ui| {
-                ui.checkbox(&mut manual, "heat scale top");
+                let label = ui.checkbox(&mut manual, "heat scale top");
                 let mut top = self.settings.diff_top_deg.unwrap_or(1.0);
+                // Named by the checkbox for screen readers (and kittest's check).
                 ui.add_enabled(
                     manual,
                     egui::Slider::new(&mut top, 0.001..=180.0)
                         .logarithmic(true)
                         .suffix("°"),
-                );
+                )
+                .labelled_by(label.id);
                 self.settings.diff_top_deg = manual.then_some(top);
             });
         }

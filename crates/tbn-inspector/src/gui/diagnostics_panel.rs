@@ -64,6 +64,29 @@ impl Inspector {
         self.highlight = triangles;
     }
 
+    /// What the loader passed over (`Scene::skipped`) and what the upload changed to fit
+    /// the GPU: the parts of the file the picture does not show.
+    fn passed_over_ui(&self, ui: &mut egui::Ui) {
+        let (skipped, notices) = (&self.scene.skipped, &self.gpu_notices);
+        if skipped.is_empty() && notices.is_empty() {
+            return;
+        }
+        egui::CollapsingHeader::new(format!(
+            "Not drawn as stored ({})",
+            skipped.len() + notices.len()
+        ))
+        .default_open(true)
+        .show(ui, |ui| {
+            for s in skipped {
+                ui.label(format!("skipped {}: {}", s.part, s.reason));
+            }
+            for n in notices {
+                ui.label(n);
+            }
+        });
+        ui.separator();
+    }
+
     pub(crate) fn diagnostics_ui(&mut self, ui: &mut egui::Ui) {
         ui.heading("Diagnostics");
         if self.diagnostics.is_empty() {
@@ -74,6 +97,7 @@ impl Inspector {
             self.highlight.clear();
             self.fit_scene();
         }
+        self.passed_over_ui(ui);
         let mut framed = None;
         for (k, d) in self.diagnostics.iter().enumerate() {
             let name = d.name.as_deref().unwrap_or("");

@@ -26,6 +26,7 @@ impl Inspector {
         self.highlight.clear();
         self.panel = Default::default();
         self.failed_upload = None;
+        self.gpu_notices.clear();
         // Image indices belong to the scene: a new scene starts a new cache.
         self.texture_cache = Default::default();
         if let Some(p) = &self.path {

@@ -89,6 +89,8 @@ pub struct Inspector {
     viewport: Option<Viewport>,
     error: Option<String>,
     failed_upload: Option<UploadKey>,
+    /// What the last upload changed to fit the GPU (textures drawn smaller).
+    gpu_notices: Vec<String>,
     /// The renderer's decoded textures for `scene`, shared by its uploads.
     texture_cache: Arc<tbn_render::TextureCache>,
     dragging_split: bool,
@@ -129,6 +131,7 @@ impl Inspector {
             viewport: None,
             error: None,
             failed_upload: None,
+            gpu_notices: Vec::new(),
             texture_cache: Default::default(),
             dragging_split: false,
             pick: None,

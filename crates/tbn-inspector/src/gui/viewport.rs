@@ -174,10 +174,16 @@ impl Inspector {
         let Some(vp) = &mut self.viewport else { return };
         match vp.job.poll() {
             Outcome::Nothing => {}
-            Outcome::Done(k, Ok(prepared)) => {
-                let gpu = vp.renderer.upload_prepared(&prepared);
-                vp.gpu = Some((k, gpu));
-            }
+            Outcome::Done(k, Ok(prepared)) => match vp.renderer.upload_prepared(&prepared) {
+                Ok(gpu) => {
+                    self.gpu_notices.clone_from(&gpu.notices);
+                    vp.gpu = Some((k, gpu));
+                }
+                Err(e) => {
+                    self.error = Some(format!("cannot draw the scene on this GPU: {e}"));
+                    self.failed_upload = Some(k);
+                }
+            },
             Outcome::Done(k, Err(e)) => {
                 self.error = Some(format!("cannot prepare the scene for drawing: {e}"));
                 // Remember the failure so it is not retried every frame.
