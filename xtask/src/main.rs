@@ -10,6 +10,8 @@ use std::process::Command;
 
 use anyhow::{Context, Result, bail};
 
+mod fuzz;
+
 fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let root = repo_root()?;
@@ -18,6 +20,7 @@ fn main() -> Result<()> {
         Some("build") => cargo(&root, &["build", "--workspace", "--release"]),
         Some("assets") => generated_assets(&root, args.iter().any(|a| a == "--check")),
         Some("snapshots") => snapshots(&root, args.iter().any(|a| a == "--accept")),
+        Some("fuzz") => fuzz::fuzz(&root, &args[1..]),
         Some("conformance") => {
             prepare_gpu()?;
             conformance(&root)
@@ -51,6 +54,8 @@ fn main() -> Result<()> {
                  assets [--check]  write (or verify) the built-in scene's textures in assets/\n  \
                  snapshots [--accept]  list changed image and insta snapshots; accept them\n  \
                  conformance   render the Khronos conformance models into docs/conformance/\n  \
+                 fuzz [--seconds N] [--target NAME]\n                \
+                 run the cargo-fuzz targets of fuzz/ in turn (nightly; N s each, default 60)\n  \
                  bench [--quick] [--json PATH] [--readme]\n                \
                  speed and accuracy of every tangent method, the renderer's and the\n                \
                  inspector's frame time (release build);\n                \
@@ -118,6 +123,20 @@ fn test(root: &Path, extra: &[String]) -> Result<()> {
     let mut args = vec!["test", "--workspace", "--locked", "--no-fail-fast"];
     args.extend(extra.iter().map(String::as_str));
     cargo(root, &args)?;
+    // Every input the fuzzers failed on, replayed on stable (the fuzz crate is outside the
+    // workspace, so it has its own lock file).
+    cargo(
+        root,
+        &[
+            "test",
+            "--manifest-path",
+            "fuzz/Cargo.toml",
+            "--locked",
+            "--no-default-features",
+            "--target-dir",
+            "target/fuzz-regressions",
+        ],
+    )?;
     cargo(
         root,
         &[

@@ -149,14 +149,10 @@ fn gltf_uv_convention_negates_w_only() {
     }
 }
 
-fn assert_sane(f: &tbn_core::TangentFrames, what: &str) {
-    for (v, t) in f.tangents.iter().enumerate() {
-        assert!(t.is_finite(), "{what}: vertex {v} {t}");
-        assert!(t.w == 1.0 || t.w == -1.0, "{what}: vertex {v} {t}");
-        assert!(
-            (t.truncate().length() - 1.0).abs() < 1e-5,
-            "{what}: vertex {v} {t}"
-        );
+/// The guarantees every method documents (`TangentFrames::check_guarantees`).
+fn assert_sane(f: &tbn_core::TangentFrames, p: &tbn_core::Primitive, what: &str) {
+    if let Err(e) = f.check_guarantees(&p.view(0)) {
+        panic!("{what}: {e}");
     }
 }
 
@@ -175,7 +171,7 @@ fn all_degenerate_mesh_falls_back_everywhere() {
     let expected = tbn_core::tangents::basis::frame_from_normal(Vec3::Y);
     for method in ALL {
         let f = run(&p, method);
-        assert_sane(&f, &method.to_string());
+        assert_sane(&f, &p, &method.to_string());
         assert!(
             f.tangents.iter().all(|&t| t == expected),
             "{method}: {:?}",
@@ -201,7 +197,7 @@ fn extreme_scales_give_the_unit_scale_directions() {
                 *x *= scale;
             }
             let f = run(&p, method);
-            assert_sane(&f, &format!("{method} at {scale:e}"));
+            assert_sane(&f, &p, &format!("{method} at {scale:e}"));
             if method == TangentMethod::MikkTSpaceReference {
                 // Documented: the reference is run on the data as given.
                 continue;
@@ -220,6 +216,51 @@ fn extreme_scales_give_the_unit_scale_directions() {
 }
 
 #[test]
+fn tiny_and_huge_normals_still_give_unit_frames() {
+    // Normals of length 1e-22 square to f32 denormals and normalise to length 0.9995;
+    // of length 1e20 they overflow. Found by the fuzzers (fuzz/regressions/): every
+    // method's frames must stay unit, and the basis frame of a scaled normal is that of
+    // the unit normal.
+    let base = tbn_core::analytic::torus(16, 8, 1.0, 0.4, true).primitive;
+    for scale in [1e-22f32, 1e20, 2f32.powi(-80), 2f32.powi(70)] {
+        let mut p = base.clone();
+        for n in &mut p.normals {
+            *n *= scale;
+        }
+        for method in ALL {
+            assert_sane(
+                &run(&p, method),
+                &p,
+                &format!("{method} with normals × {scale:e}"),
+            );
+        }
+        // The basis frames are those of the unit normals (up to the components the scaled
+        // normals lost to denormals).
+        let (f, unit) = (
+            run(&p, TangentMethod::Basis),
+            run(&base, TangentMethod::Basis),
+        );
+        for (a, b) in f.tangents.iter().zip(&unit.tangents) {
+            assert!(
+                (*a - *b).abs().max_element() < 1e-6,
+                "{scale:e}: {a} vs {b}"
+            );
+        }
+    }
+    // The helper itself, by hand: (3, 4, 0) × 2^-130 (denormal components) is (0.6, 0.8, 0).
+    let tiny = Vec3::new(3.0, 4.0, 0.0) * 2f32.powi(-130);
+    assert_eq!(
+        tbn_core::tangents::basis::unit(tiny),
+        Some(Vec3::new(0.6, 0.8, 0.0))
+    );
+    assert_eq!(tbn_core::tangents::basis::unit(Vec3::ZERO), None);
+    assert_eq!(
+        tbn_core::tangents::basis::unit(Vec3::new(f32::NAN, 0.0, 1.0)),
+        None
+    );
+}
+
+#[test]
 fn nan_input_is_excluded_not_propagated() {
     // A NaN position poisons only the triangles that use it: they are reported, their
     // corners fall back, the rest of the mesh is as without them, and nothing is NaN.
@@ -230,7 +271,7 @@ fn nan_input_is_excluded_not_propagated() {
     p.normals[5] = Vec3::splat(f32::INFINITY);
     for method in ALL {
         let f = run(&p, method);
-        assert_sane(&f, &method.to_string());
+        assert_sane(&f, &p, &method.to_string());
         if method != TangentMethod::Basis {
             assert!(!f.report.non_finite_triangles.is_empty(), "{method}");
             assert!(f.report.fallback_corners > 0, "{method}");

@@ -91,10 +91,11 @@ proptest! {
         let p = random_mesh(&mut rng, adversarial);
         for method in UV_METHODS.into_iter().chain([TangentMethod::Basis]) {
             let f = run(&p, method);
+            if let Err(e) = f.check_guarantees(&p.view(0)) {
+                prop_assert!(false, "{}: {}", method, e);
+            }
             for (v, t) in f.tangents.iter().enumerate() {
                 let n = p.normals[f.source_vertex[v] as usize];
-                prop_assert!(t.w == 1.0 || t.w == -1.0, "{} {}", method, t);
-                prop_assert!((t.truncate().length() - 1.0).abs() < 1e-5, "{} {}", method, t);
                 prop_assert!(t.truncate().dot(n).abs() < 1e-4, "{} {} n {}", method, t, n);
             }
         }

@@ -23,16 +23,28 @@ use crate::mesh::{
 
 /// Loads an `.obj` file and the `.mtl` libraries it names (relative to its folder).
 pub fn load(path: &Path) -> Result<Scene, LoadError> {
-    let malformed = |path: &Path, message: String| LoadError::MalformedObj {
-        path: path.to_owned(),
-        message,
-    };
     let text = std::fs::read(path).map_err(|source| LoadError::Io {
         path: path.to_owned(),
         source,
     })?;
-    check_face_indices(&text).map_err(|m| malformed(path, m))?;
     let dir = path.parent().unwrap_or(Path::new(""));
+    load_slice(&text, dir, path, &|mtl| std::fs::read(mtl))
+}
+
+/// Loads OBJ text already in memory. The `.mtl` libraries it names are resolved against
+/// `dir` and read with `read` (a library `read` reports as `NotFound` is passed over);
+/// images are only named, not read. `path` names the file in every error.
+pub fn load_slice(
+    text: &[u8],
+    dir: &Path,
+    path: &Path,
+    read: &dyn Fn(&Path) -> std::io::Result<Vec<u8>>,
+) -> Result<Scene, LoadError> {
+    let malformed = |path: &Path, message: String| LoadError::MalformedObj {
+        path: path.to_owned(),
+        message,
+    };
+    check_face_indices(text).map_err(|m| malformed(path, m))?;
 
     let options = tobj::LoadOptions {
         triangulate: true,
@@ -46,8 +58,9 @@ pub fn load(path: &Path) -> Result<Scene, LoadError> {
     let mtl_sources: RefCell<Vec<PathBuf>> = RefCell::new(Vec::new());
     // `tobj` can panic on some malformed input; that must surface as an error, not a crash.
     let parsed = catch_unwind(AssertUnwindSafe(|| {
-        tobj::load_obj_buf(&mut text.as_slice(), &options, |mtl| {
-            load_mtl(&dir.join(mtl), &mtl_failure, &mtl_sources)
+        let mut text = text;
+        tobj::load_obj_buf(&mut text, &options, |mtl| {
+            load_mtl(&dir.join(mtl), read, &mtl_failure, &mtl_sources)
         })
     }));
     let (models, materials) = match parsed {
@@ -166,6 +179,7 @@ fn check_mtl(text: &str) -> Result<(), String> {
 /// material loaded adds `path` to `sources`.
 fn load_mtl(
     path: &Path,
+    read: &dyn Fn(&Path) -> std::io::Result<Vec<u8>>,
     failure: &RefCell<Option<LoadError>>,
     sources: &RefCell<Vec<PathBuf>>,
 ) -> tobj::MTLLoadResult {
@@ -179,7 +193,7 @@ fn load_mtl(
         path: path.to_owned(),
         message,
     };
-    let bytes = match std::fs::read(path) {
+    let bytes = match read(path) {
         Ok(bytes) => bytes,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
             return Ok((Vec::new(), HashMap::new()));

@@ -7,6 +7,23 @@ use glam::Vec4;
 
 use super::{Prepared, TangentFrames, TangentMethod, TangentReport, basis};
 
+/// A method's frame as the result keeps it: `T` of unit length (renormalised only where
+/// rounding pushed it off, and without underflow where it is tiny: see [`basis::unit`])
+/// and `w` exactly ±1. `None` for a non-finite or zero `T`, which falls back.
+fn cleaned(f: Vec4) -> Option<Vec4> {
+    if !f.is_finite() {
+        return None;
+    }
+    let t = f.truncate();
+    let l2 = t.length_squared();
+    let t = if (l2 - 1.0).abs() > 1e-6 {
+        basis::unit(t)?
+    } else {
+        t
+    };
+    Some(Vec4::from((t, if f.w < 0.0 { -1.0 } else { 1.0 })))
+}
+
 /// Builds [`TangentFrames`] from one frame per vertex, for methods that never split:
 /// the index list is the input's, and missing or non-finite frames fall back.
 pub(crate) fn frames_per_vertex(
@@ -28,7 +45,7 @@ pub(crate) fn frames_per_vertex(
                 report.unreferenced_vertices += 1;
                 return basis::frame_from_normal(input.normals[v]);
             }
-            match f.filter(|f| f.is_finite() && f.truncate().length_squared() > 0.0) {
+            match f.and_then(cleaned) {
                 Some(f) => f,
                 None => {
                     report.fallback_corners += used[v] as usize;
@@ -71,19 +88,9 @@ pub(crate) fn frames_from(
 
     for (c, &v) in input.indices.iter().enumerate() {
         let v = v as usize;
-        let frame = match frame_of(c) {
-            Some(f) if f.is_finite() && f.truncate().length_squared() > 0.0 => {
-                let t = f.truncate();
-                let l2 = t.length_squared();
-                // Methods return unit vectors; renormalise only what rounding pushed off.
-                let t = if (l2 - 1.0).abs() > 1e-6 {
-                    t / l2.sqrt()
-                } else {
-                    t
-                };
-                Vec4::from((t, if f.w < 0.0 { -1.0 } else { 1.0 }))
-            }
-            _ => {
+        let frame = match frame_of(c).and_then(cleaned) {
+            Some(f) => f,
+            None => {
                 report.fallback_corners += 1;
                 basis::frame_from_normal(input.normals[v])
             }

@@ -12,11 +12,31 @@ use glam::{Vec3, Vec4};
 
 use super::{Prepared, TangentFrames, TangentMethod, TangentReport};
 
+/// `v` scaled to unit length, for any finite non-zero `v`: one whose largest component is
+/// outside `[2^-60, 2^60]` is first brought near 1 by an exact power of two, since its
+/// squared length would underflow or overflow f32 (a normal of length 1e-22 normalises
+/// to length 0.9995 without it; one of 1e20 to nothing). Within that range this is
+/// exactly `v.try_normalize()`. `None` for zero or non-finite `v`.
+#[must_use]
+pub fn unit(v: Vec3) -> Option<Vec3> {
+    let max = v.abs().max_element();
+    if !max.is_finite() || max == 0.0 {
+        return None;
+    }
+    if (2f32.powi(-60)..=2f32.powi(60)).contains(&max) {
+        return v.try_normalize();
+    }
+    // An exact power of two: the direction is unchanged.
+    let e = max.log2().floor() as i32;
+    (v.as_dvec3() * 2f64.powi(-e)).as_vec3().try_normalize()
+}
+
 /// The frame (T, w) for a normal: T ⟂ N, |T| = 1, and w = +1 because Duff's basis
 /// (b1, b2, n) is right-handed, so b2 = cross(n, b1) = bitangent.
-/// A zero or non-finite normal gives (1, 0, 0, +1).
+/// A zero or non-finite normal gives (1, 0, 0, +1); a tiny or huge one is normalised
+/// without underflow (see [`unit`]).
 pub fn frame_from_normal(normal: Vec3) -> Vec4 {
-    let Some(n) = normal.try_normalize() else {
+    let Some(n) = unit(normal) else {
         return Vec4::new(1.0, 0.0, 0.0, 1.0);
     };
     let (b1, b2) = n.any_orthonormal_pair();

@@ -246,7 +246,53 @@ pub struct TangentFrames {
     pub report: TangentReport,
 }
 
+/// How far `|T.xyz|` may be from 1 in [`TangentFrames::check_guarantees`] (f32 rounding
+/// of a normalisation).
+pub const UNIT_TOLERANCE: f32 = 1e-5;
+
 impl TangentFrames {
+    /// Checks the guarantees the module documents for frames made from `input`: as many
+    /// corners as the input, every corner referring to a copy of its own vertex, every
+    /// frame finite with `|T.xyz| = 1` (within [`UNIT_TOLERANCE`]) and `w ∈ {−1, +1}`.
+    /// Returns the first violation, named. The fuzzers and the property tests use it.
+    pub fn check_guarantees(&self, input: &MeshView<'_>) -> Result<(), String> {
+        if self.indices.len() != input.indices.len() {
+            return Err(format!(
+                "{} corners out for {} in",
+                self.indices.len(),
+                input.indices.len()
+            ));
+        }
+        if self.source_vertex.len() != self.tangents.len()
+            || self.vertex_count > self.tangents.len()
+        {
+            return Err("source_vertex and tangents differ in length".into());
+        }
+        for (c, (&out, &inp)) in self.indices.iter().zip(input.indices).enumerate() {
+            match self.source_vertex.get(out as usize) {
+                Some(&v) if v == inp => {}
+                _ => {
+                    return Err(format!(
+                        "corner {c} refers to output vertex {out}, not a copy of {inp}"
+                    ));
+                }
+            }
+        }
+        for (v, t) in self.tangents.iter().enumerate() {
+            if !t.is_finite() {
+                return Err(format!("vertex {v}: non-finite frame {t}"));
+            }
+            if t.w != 1.0 && t.w != -1.0 {
+                return Err(format!("vertex {v}: w = {} is not ±1", t.w));
+            }
+            let len = t.truncate().length();
+            if (len - 1.0).abs() > UNIT_TOLERANCE {
+                return Err(format!("vertex {v}: |T.xyz| = {len}"));
+            }
+        }
+        Ok(())
+    }
+
     /// One frame per original vertex: its first corner's frame.
     #[must_use]
     pub fn per_original_vertex(&self) -> &[Vec4] {
