@@ -24,6 +24,8 @@
 pub mod analytic;
 pub mod diagnostics;
 pub mod error;
+#[cfg(feature = "gltf")]
+pub mod fix;
 pub mod loaders;
 pub mod material;
 pub mod mesh;

@@ -114,6 +114,33 @@ pub enum WrapMode {
     MirroredRepeat,
 }
 
+impl WrapMode {
+    /// Every mode with its glTF (OpenGL) code.
+    const CODES: [(WrapMode, u32); 3] = [
+        (WrapMode::Repeat, 10497),
+        (WrapMode::ClampToEdge, 33071),
+        (WrapMode::MirroredRepeat, 33648),
+    ];
+
+    /// The mode of a glTF `wrapS`/`wrapT` code.
+    #[must_use]
+    pub fn from_gltf(code: u64) -> Option<WrapMode> {
+        Self::CODES
+            .iter()
+            .find(|(_, c)| u64::from(*c) == code)
+            .map(|(m, _)| *m)
+    }
+
+    /// The glTF code of the mode.
+    #[must_use]
+    pub fn gltf_code(self) -> u32 {
+        Self::CODES
+            .iter()
+            .find(|(m, _)| *m == self)
+            .map_or(10497, |(_, c)| *c)
+    }
+}
+
 /// Filtering within one mip level.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
@@ -264,18 +291,41 @@ pub struct Material {
     /// `KHR_materials_anisotropy`'s anisotropy texture: its directions are in tangent
     /// space.
     pub anisotropy_texture: Option<TextureRef>,
+    /// `KHR_materials_anisotropy`'s `anisotropyStrength` (0 without the extension): above
+    /// 0 the highlight stretches along the tangent, texture or not.
+    pub anisotropy_strength: f32,
     /// Rendered from both sides.
     pub double_sided: bool,
 }
 
 impl Material {
     /// Whether anything in the material reads a tangent space: a normal texture, a
-    /// clearcoat normal texture or an anisotropy texture (glTF 2.0 and its
-    /// `KHR_materials_clearcoat` / `KHR_materials_anisotropy` extensions).
+    /// clearcoat normal texture, or anisotropy (glTF 2.0 and its `KHR_materials_clearcoat`
+    /// / `KHR_materials_anisotropy` extensions).
     #[must_use]
     pub fn needs_tangents(&self) -> bool {
-        self.normal_texture.is_some()
-            || self.clearcoat_normal_texture.is_some()
-            || self.anisotropy_texture.is_some()
+        self.tangent_reader().is_some()
+    }
+
+    /// What reads the tangent frame, and the UV set tangents are derived from: the normal
+    /// texture, else the clearcoat normal texture, else the anisotropy texture, else
+    /// anisotropy without a texture (UV set 0).
+    #[must_use]
+    pub fn tangent_reader(&self) -> Option<(&'static str, u32)> {
+        let texture = |what: &'static str, t: &TextureRef| (what, t.uv_set());
+        self.normal_texture
+            .as_ref()
+            .map(|n| texture("normal texture", &n.texture))
+            .or_else(|| {
+                self.clearcoat_normal_texture
+                    .as_ref()
+                    .map(|n| texture("clearcoat normal texture", &n.texture))
+            })
+            .or_else(|| {
+                self.anisotropy_texture
+                    .as_ref()
+                    .map(|t| texture("anisotropy texture", t))
+            })
+            .or((self.anisotropy_strength > 0.0).then_some(("anisotropic material", 0)))
     }
 }

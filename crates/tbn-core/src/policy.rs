@@ -98,8 +98,12 @@ pub fn stored_tangent_problem(primitive: &Primitive) -> Option<String> {
 /// Decides for one primitive of `scene`.
 #[must_use]
 pub fn decide(scene: &Scene, primitive: &Primitive, policy: TangentPolicy) -> Decision {
-    let normal_texture = scene.material_of(primitive).and_then(|m| m.normal_texture);
-    let uv_set = normal_texture.map_or(0, |n| n.texture.uv_set() as usize);
+    // The texture that reads the frame: the normal texture, or a clearcoat normal or
+    // anisotropy texture of KHR_materials_clearcoat / KHR_materials_anisotropy.
+    let tangent_texture = scene
+        .material_of(primitive)
+        .and_then(|m| m.tangent_reader());
+    let uv_set = tangent_texture.map_or(0, |(_, set)| set as usize);
     let has_uvs = primitive.uvs(uv_set).is_some();
     let generate = |method: TangentMethod, reason: String| Decision::Generate {
         method,
@@ -130,26 +134,26 @@ pub fn decide(scene: &Scene, primitive: &Primitive, policy: TangentPolicy) -> De
                 TangentPolicy::Regenerate(m) => m,
                 _ => TangentMethod::MikkTSpace,
             };
-            match (normal_texture, has_uvs) {
+            match (tangent_texture, has_uvs) {
                 (None, _) => Decision::NotNeeded {
                     reason: match stored_problem {
                         Some(p) => format!("no normal texture (stored tangents dropped: {p})"),
                         None => "no normal texture".into(),
                     },
                 },
-                (Some(_), false) if method.needs_uvs() => Decision::Impossible {
+                (Some((what, _)), false) if method.needs_uvs() => Decision::Impossible {
                     reason: format!(
-                        "the normal texture samples TEXCOORD_{uv_set}, which the primitive lacks"
+                        "the {what} samples TEXCOORD_{uv_set}, which the primitive lacks"
                     ),
                 },
-                (Some(_), _) => generate(
+                (Some((what, _)), _) => generate(
                     method,
                     match (stored_problem, policy) {
-                        (Some(p), _) => format!("normal texture; stored tangents invalid: {p}"),
+                        (Some(p), _) => format!("{what}; stored tangents invalid: {p}"),
                         (None, TangentPolicy::Regenerate(_)) if primitive.tangents.is_some() => {
-                            "normal texture; the policy replaces stored tangents".into()
+                            format!("{what}; the policy replaces stored tangents")
                         }
-                        _ => "normal texture and no stored tangents".into(),
+                        _ => format!("{what} and no stored tangents"),
                     },
                 ),
             }

@@ -60,8 +60,13 @@ fn fill(r: &mut FileReport, scene: &Scene) {
 }
 
 /// Runs the subcommand; returns the exit code.
+///
+/// Folders are searched recursively for `.gltf`, `.glb` and `.obj` files, which are
+/// checked in parallel and reported in path order.
 pub fn run(files: &[PathBuf], json: bool, out: &mut impl Write) -> anyhow::Result<u8> {
-    let reports: Vec<FileReport> = files.iter().map(|f| report(f)).collect();
+    use rayon::prelude::*;
+    let files = crate::walk::expand(files)?;
+    let reports: Vec<FileReport> = files.par_iter().map(|f| report(f)).collect();
     let code = if reports.iter().any(|r| r.error.is_some()) {
         2
     } else {

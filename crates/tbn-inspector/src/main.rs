@@ -4,6 +4,8 @@
 
 mod check;
 mod cli_args;
+mod fix;
+mod walk;
 
 mod render;
 mod tangents;
@@ -57,7 +59,7 @@ enum Command {
     ///
     /// Exit code 0 when no file has findings, 1 when some do, 2 when a file cannot be loaded.
     Check {
-        /// glTF (.gltf, .glb) or OBJ files.
+        /// glTF (.gltf, .glb) or OBJ files, or folders of them (searched recursively).
         #[arg(required = true)]
         files: Vec<PathBuf>,
         /// Print JSON instead of text.
@@ -91,6 +93,15 @@ enum Command {
     /// mapping, same camera. Uses the first GPU adapter; on a machine without a GPU install
     /// Mesa's lavapipe (apt-get install mesa-vulkan-drivers libvulkan1).
     Render(render::Args),
+    /// Write glTF/GLB with the tangents its materials need: MikkTSpace TANGENT where a
+    /// normal (or clearcoat-normal, anisotropy) texture reads one, vertices split where
+    /// their corners disagree, everything else in the file as it was.
+    ///
+    /// Never writes over the input without --in-place, nor over an existing file without
+    /// --force; refuses (exit 2, nothing written) an input that does not load. OBJ input
+    /// becomes glTF (UVs flipped to glTF's top-left origin, the MTL's maps with it).
+    /// Exit code 0 when every file was fixed or needed nothing, 2 when one failed.
+    Fix(fix::Args),
 }
 
 fn main() -> ExitCode {
@@ -126,6 +137,7 @@ fn main() -> ExitCode {
             json,
         } => tangents::run(&file, method.0, uv_set, f64, json, &mut out),
         Command::Render(args) => render::run(&args, &mut out),
+        Command::Fix(args) => fix::run(&args, &mut out),
     };
     match result {
         Ok(code) => ExitCode::from(code),

@@ -9,6 +9,7 @@ use std::path::PathBuf;
 
 pub mod gltf;
 pub mod lenient;
+pub mod node;
 
 /// The assets folder, or `Err(path looked at)` when it is absent (callers skip with a
 /// notice naming it).

@@ -11,7 +11,7 @@ use crate::error::{LoadError, MeshError};
 
 /// An accessor's component type.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(super) enum Component {
+pub(crate) enum Component {
     I8,
     U8,
     I16,
@@ -33,7 +33,7 @@ impl Component {
         })
     }
 
-    pub(super) fn size(self) -> usize {
+    pub(crate) fn size(self) -> usize {
         match self {
             Component::I8 | Component::U8 => 1,
             Component::I16 | Component::U16 => 2,
@@ -78,20 +78,20 @@ impl Component {
 }
 
 /// What an accessor says about its data.
-pub(super) struct Accessor {
-    pub(super) index: usize,
-    pub(super) count: usize,
-    pub(super) component: Component,
+pub(crate) struct Accessor {
+    pub(crate) index: usize,
+    pub(crate) count: usize,
+    pub(crate) component: Component,
     /// Components per element (1 for SCALAR … 4 for VEC4).
-    pub(super) dims: usize,
-    pub(super) normalized: bool,
+    pub(crate) dims: usize,
+    pub(crate) normalized: bool,
     view: Option<usize>,
     offset: usize,
     sparse: Option<serde_json::Value>,
 }
 
 /// Accessor `index`, as read for `attribute` (named in errors).
-pub(super) fn accessor(
+pub(crate) fn accessor(
     doc: &Doc<'_>,
     index: usize,
     attribute: &str,
@@ -142,7 +142,7 @@ pub(super) fn accessor(
 
 /// Why an attribute could not be read: a problem of the primitive's data (named with its
 /// mesh and primitive by the caller), or of the document.
-pub(super) enum ReadError {
+pub(crate) enum ReadError {
     Mesh(MeshError),
     Load(LoadError),
 }
@@ -169,7 +169,7 @@ fn unsupported(accessor: usize, attribute: &str, reason: String) -> ReadError {
 }
 
 impl Accessor {
-    fn element_size(&self) -> usize {
+    pub(crate) fn element_size(&self) -> usize {
         self.component.size() * self.dims
     }
 
@@ -202,26 +202,34 @@ impl Accessor {
         }
     }
 
-    /// Every element as `dims` f32 components, in one flat list.
-    pub(super) fn read_floats(
+    /// Every element as `dims` f32 components, in one flat list (normalised integers
+    /// mapped as [`Component::read`] says).
+    pub(crate) fn read_floats(
         &self,
         doc: &Doc<'_>,
         attribute: &str,
     ) -> Result<Vec<f32>, ReadError> {
-        let n = self.dims;
         let size = self.component.size();
+        let raw = self.read_raw(doc, attribute)?;
+        Ok(raw
+            .chunks_exact(size)
+            .map(|c| self.component.read(c, self.normalized))
+            .collect())
+    }
+
+    /// Every element's bytes as the file stores them, packed tightly (`element_size`
+    /// bytes each, no stride), sparse substitution applied; zeros without a view.
+    pub(crate) fn read_raw(&self, doc: &Doc<'_>, attribute: &str) -> Result<Vec<u8>, ReadError> {
+        let element = self.element_size();
         // The range is checked (or, without a view, the count bounded) before allocating.
         let source = match self.view {
             Some(v) => {
                 let view = view(doc, v)?;
-                let stride = view.stride.unwrap_or(self.element_size());
-                if stride < self.element_size() {
+                let stride = view.stride.unwrap_or(element);
+                if stride < element {
                     return Err(self.unsupported(
                         attribute,
-                        format!(
-                            "byteStride {stride} is smaller than an element ({} bytes)",
-                            self.element_size()
-                        ),
+                        format!("byteStride {stride} is smaller than an element ({element} bytes)"),
                     ));
                 }
                 self.check_range(attribute, &view, self.offset, self.count, stride)?;
@@ -238,16 +246,12 @@ impl Accessor {
             }
             None => None,
         };
-        let mut out = vec![0.0f32; self.count * n];
+        let mut out = vec![0u8; self.count * element];
         if let Some((view, stride)) = source {
             let bytes = view.bytes();
-            for (k, element) in out.chunks_exact_mut(n).enumerate() {
+            for (k, e) in out.chunks_exact_mut(element).enumerate() {
                 let at = self.offset + k * stride;
-                for (c, x) in element.iter_mut().enumerate() {
-                    *x = self
-                        .component
-                        .read(&bytes[at + c * size..], self.normalized);
-                }
+                e.copy_from_slice(&bytes[at..at + element]);
             }
         }
         if let Some(sparse) = &self.sparse {
@@ -256,14 +260,14 @@ impl Accessor {
         Ok(out)
     }
 
-    /// Sparse substitution: `count` (index, value) pairs, indices strictly increasing and
-    /// below the accessor's count, values packed tightly.
+    /// Sparse substitution on packed elements: `count` (index, value) pairs, indices
+    /// strictly increasing and below the accessor's count, values packed tightly.
     fn apply_sparse(
         &self,
         doc: &Doc<'_>,
         attribute: &str,
         sparse: &serde_json::Value,
-        out: &mut [f32],
+        out: &mut [u8],
     ) -> Result<(), ReadError> {
         let what = format!("accessor {} ({attribute}) sparse", self.index);
         let s = Obj::new(&what, sparse).map_err(|m| doc.malformed(m))?;
@@ -308,16 +312,9 @@ impl Accessor {
                 "sparse indices are past the end of their bufferView".into(),
             ));
         }
-        self.check_range(
-            attribute,
-            &value_view,
-            value_offset,
-            count,
-            self.element_size(),
-        )?;
+        let element = self.element_size();
+        self.check_range(attribute, &value_view, value_offset, count, element)?;
         let (ib, vb) = (index_view.bytes(), value_view.bytes());
-        let n = self.dims;
-        let size = self.component.size();
         let mut previous: Option<u32> = None;
         for k in 0..count {
             let i = index_type
@@ -333,17 +330,15 @@ impl Accessor {
                 ));
             }
             previous = Some(i);
-            let at = value_offset + k * self.element_size();
-            for c in 0..n {
-                out[i as usize * n + c] =
-                    self.component.read(&vb[at + c * size..], self.normalized);
-            }
+            let at = value_offset + k * element;
+            let to = i as usize * element;
+            out[to..to + element].copy_from_slice(&vb[at..at + element]);
         }
         Ok(())
     }
 
     /// Every element of a SCALAR unsigned accessor, as indices.
-    pub(super) fn read_indices(
+    pub(crate) fn read_indices(
         &self,
         doc: &Doc<'_>,
         attribute: &str,

@@ -3,9 +3,9 @@
 
 /// The JSON text and the binary chunk of a GLB file.
 #[derive(Debug)]
-pub(super) struct Glb<'a> {
-    pub(super) json: &'a [u8],
-    pub(super) bin: Option<&'a [u8]>,
+pub(crate) struct Glb<'a> {
+    pub(crate) json: &'a [u8],
+    pub(crate) bin: Option<&'a [u8]>,
 }
 
 const JSON: u32 = 0x4E4F_534A;
@@ -19,7 +19,7 @@ fn u32_at(bytes: &[u8], at: usize) -> Option<u32> {
 /// Splits a GLB file into its chunks. Chunks of unknown types are skipped, as the
 /// specification asks; a total length beyond the bytes there, a truncated chunk or a
 /// missing JSON chunk is an error.
-pub(super) fn split(bytes: &[u8]) -> Result<Glb<'_>, String> {
+pub(crate) fn split(bytes: &[u8]) -> Result<Glb<'_>, String> {
     let (Some(version), Some(length)) = (u32_at(bytes, 4), u32_at(bytes, 8)) else {
         return Err(format!("GLB header truncated ({} bytes)", bytes.len()));
     };

@@ -10,9 +10,9 @@ use serde_json::{Map, Value};
 
 /// One JSON object, with the name it goes by in messages (`accessor 3`).
 #[derive(Clone, Copy)]
-pub(super) struct Obj<'a> {
-    pub(super) what: &'a str,
-    pub(super) map: &'a Map<String, Value>,
+pub(crate) struct Obj<'a> {
+    pub(crate) what: &'a str,
+    pub(crate) map: &'a Map<String, Value>,
 }
 
 /// The largest integer a JSON number carries exactly in an f64.
@@ -20,7 +20,7 @@ const EXACT: f64 = 9_007_199_254_740_992.0;
 
 impl<'a> Obj<'a> {
     /// `value` as an object called `what`.
-    pub(super) fn new(what: &'a str, value: &'a Value) -> Result<Self, String> {
+    pub(crate) fn new(what: &'a str, value: &'a Value) -> Result<Self, String> {
         match value {
             Value::Object(map) => Ok(Obj { what, map }),
             other => Err(format!("{what} is not an object but {}", kind(other))),
@@ -32,7 +32,7 @@ impl<'a> Obj<'a> {
     }
 
     /// A non-negative integer field (an index or a count); `1.0` reads as 1.
-    pub(super) fn uint(&self, key: &str) -> Result<Option<u64>, String> {
+    pub(crate) fn uint(&self, key: &str) -> Result<Option<u64>, String> {
         let Some(v) = self.map.get(key) else {
             return Ok(None);
         };
@@ -49,7 +49,7 @@ impl<'a> Obj<'a> {
     }
 
     /// An index field, as `usize`.
-    pub(super) fn index(&self, key: &str) -> Result<Option<usize>, String> {
+    pub(crate) fn index(&self, key: &str) -> Result<Option<usize>, String> {
         Ok(match self.uint(key)? {
             None => None,
             Some(n) => {
@@ -59,13 +59,13 @@ impl<'a> Obj<'a> {
     }
 
     /// An index field that must be there.
-    pub(super) fn required_index(&self, key: &str) -> Result<usize, String> {
+    pub(crate) fn required_index(&self, key: &str) -> Result<usize, String> {
         self.index(key)?
             .ok_or_else(|| format!("{}: {key} is missing", self.what))
     }
 
     /// A number field.
-    pub(super) fn number(&self, key: &str) -> Result<Option<f64>, String> {
+    pub(crate) fn number(&self, key: &str) -> Result<Option<f64>, String> {
         match self.map.get(key) {
             None => Ok(None),
             Some(Value::Number(n)) => Ok(n.as_f64()),
@@ -74,7 +74,7 @@ impl<'a> Obj<'a> {
     }
 
     /// A string field.
-    pub(super) fn string(&self, key: &str) -> Result<Option<&'a str>, String> {
+    pub(crate) fn string(&self, key: &str) -> Result<Option<&'a str>, String> {
         match self.map.get(key) {
             None => Ok(None),
             Some(Value::String(s)) => Ok(Some(s)),
@@ -83,7 +83,7 @@ impl<'a> Obj<'a> {
     }
 
     /// A boolean field.
-    pub(super) fn boolean(&self, key: &str) -> Result<Option<bool>, String> {
+    pub(crate) fn boolean(&self, key: &str) -> Result<Option<bool>, String> {
         match self.map.get(key) {
             None => Ok(None),
             Some(Value::Bool(b)) => Ok(Some(*b)),
@@ -92,7 +92,7 @@ impl<'a> Obj<'a> {
     }
 
     /// A field of `N` numbers, as f32.
-    pub(super) fn floats<const N: usize>(&self, key: &str) -> Result<Option<[f32; N]>, String> {
+    pub(crate) fn floats<const N: usize>(&self, key: &str) -> Result<Option<[f32; N]>, String> {
         let Some(v) = self.map.get(key) else {
             return Ok(None);
         };
@@ -106,7 +106,7 @@ impl<'a> Obj<'a> {
     }
 
     /// An array field (empty when absent).
-    pub(super) fn list(&self, key: &str) -> Result<&'a [Value], String> {
+    pub(crate) fn list(&self, key: &str) -> Result<&'a [Value], String> {
         match self.map.get(key) {
             None => Ok(&[]),
             Some(Value::Array(a)) => Ok(a),
@@ -115,12 +115,12 @@ impl<'a> Obj<'a> {
     }
 
     /// An object field, called `what` in messages.
-    pub(super) fn object(&self, key: &str, what: &'a str) -> Result<Option<Obj<'a>>, String> {
+    pub(crate) fn object(&self, key: &str, what: &'a str) -> Result<Option<Obj<'a>>, String> {
         self.map.get(key).map(|v| Obj::new(what, v)).transpose()
     }
 
     /// The extension object `extensions.name`, if there is one.
-    pub(super) fn extension(&self, name: &str) -> Option<&'a Value> {
+    pub(crate) fn extension(&self, name: &str) -> Option<&'a Value> {
         self.map.get("extensions")?.as_object()?.get(name)
     }
 }
@@ -138,7 +138,7 @@ fn kind(v: &Value) -> &'static str {
 }
 
 /// The top-level array `key` of the document (empty when absent).
-pub(super) fn top<'a>(root: &'a Map<String, Value>, key: &str) -> Result<&'a [Value], String> {
+pub(crate) fn top<'a>(root: &'a Map<String, Value>, key: &str) -> Result<&'a [Value], String> {
     match root.get(key) {
         None => Ok(&[]),
         Some(Value::Array(a)) => Ok(a),
@@ -147,7 +147,7 @@ pub(super) fn top<'a>(root: &'a Map<String, Value>, key: &str) -> Result<&'a [Va
 }
 
 /// Element `i` of the top-level array `key`, as an object called `what`.
-pub(super) fn element<'a>(
+pub(crate) fn element<'a>(
     root: &'a Map<String, Value>,
     key: &str,
     i: usize,
@@ -161,7 +161,7 @@ pub(super) fn element<'a>(
 }
 
 /// Strings of the top-level array `key` (`extensionsUsed`, `extensionsRequired`).
-pub(super) fn strings<'a>(root: &'a Map<String, Value>, key: &str) -> Vec<&'a str> {
+pub(crate) fn strings<'a>(root: &'a Map<String, Value>, key: &str) -> Vec<&'a str> {
     root.get(key)
         .and_then(Value::as_array)
         .map(|a| a.iter().filter_map(Value::as_str).collect())

@@ -106,12 +106,11 @@ fn sampler(doc: &Doc<'_>, texture: usize) -> Result<Sampler, String> {
     let what = format!("sampler {s}");
     let s = element(doc.root, "samplers", s, &what)?;
     let wrap = |key: &str| -> Result<WrapMode, String> {
-        Ok(match s.uint(key)? {
-            None | Some(10497) => WrapMode::Repeat,
-            Some(33071) => WrapMode::ClampToEdge,
-            Some(33648) => WrapMode::MirroredRepeat,
-            Some(other) => return Err(format!("{what}: {key} {other} is not a wrap mode")),
-        })
+        match s.uint(key)? {
+            None => Ok(WrapMode::Repeat),
+            Some(code) => WrapMode::from_gltf(code)
+                .ok_or_else(|| format!("{what}: {key} {code} is not a wrap mode")),
+        }
     };
     let mag_filter = match s.uint("magFilter")? {
         None => None,
@@ -249,15 +248,17 @@ fn material(doc: &Doc<'_>, i: usize, value: &Value, images: &[Image]) -> Result<
         None => None,
     };
     let anisotropy_slot = format!("{what} anisotropyTexture");
-    let anisotropy_texture = match m.extension("KHR_materials_anisotropy") {
+    let (anisotropy_texture, anisotropy_strength) = match m.extension("KHR_materials_anisotropy") {
         Some(a) => {
             let a = Obj::new(&anisotropy_slot, a)?;
-            match a.object("anisotropyTexture", &anisotropy_slot)? {
+            let texture = match a.object("anisotropyTexture", &anisotropy_slot)? {
                 Some(info) => texture_ref(doc, &info, images, &anisotropy_slot)?,
                 None => None,
-            }
+            };
+            let strength = a.number("anisotropyStrength")?.unwrap_or(0.0) as f32;
+            (texture, if strength.is_finite() { strength } else { 0.0 })
         }
-        None => None,
+        None => (None, 0.0),
     };
     let base_color_factor = Vec4::from_array(base_color_factor);
     if !base_color_factor.is_finite() {
@@ -270,6 +271,7 @@ fn material(doc: &Doc<'_>, i: usize, value: &Value, images: &[Image]) -> Result<
         normal_texture: normal,
         clearcoat_normal_texture,
         anisotropy_texture,
+        anisotropy_strength,
         double_sided: m.boolean("doubleSided")?.unwrap_or(false),
     })
 }

@@ -17,14 +17,14 @@
 //! refused with the extension's name. Every error names the file and the object and field
 //! at fault, and no input makes the loader panic.
 
-mod accessors;
-mod container;
-mod json;
+pub(crate) mod accessors;
+pub(crate) mod container;
+pub(crate) mod json;
 mod materials;
 mod meshes;
 mod nodes;
-mod uris;
-mod views;
+pub(crate) mod uris;
+pub(crate) mod views;
 
 use std::cell::RefCell;
 use std::collections::HashMap;
@@ -60,20 +60,40 @@ const GEOMETRY_UNSUPPORTED: [(&str, &str); 2] = [
 
 /// A document being loaded: its JSON, its binary chunk, and the buffers and views read so
 /// far.
-pub(super) struct Doc<'a> {
-    pub(super) path: &'a Path,
-    pub(super) base_dir: Option<&'a Path>,
-    pub(super) root: &'a Map<String, Value>,
-    pub(super) bin: Option<&'a [u8]>,
+pub(crate) struct Doc<'a> {
+    pub(crate) path: &'a Path,
+    pub(crate) base_dir: Option<&'a Path>,
+    pub(crate) root: &'a Map<String, Value>,
+    pub(crate) bin: Option<&'a [u8]>,
     buffers: RefCell<HashMap<usize, Arc<[u8]>>>,
     decoded_views: RefCell<HashMap<usize, Arc<[u8]>>>,
     /// What was passed over, with the reason.
-    pub(super) skipped: RefCell<Vec<Skipped>>,
+    pub(crate) skipped: RefCell<Vec<Skipped>>,
 }
 
-impl Doc<'_> {
+impl<'a> Doc<'a> {
+    /// A document over parsed JSON `root` and the GLB binary chunk `bin`, if any; buffers
+    /// and views are read on demand. `path` names the file in errors; external files are
+    /// resolved against `base_dir`.
+    pub(crate) fn new(
+        path: &'a Path,
+        base_dir: Option<&'a Path>,
+        root: &'a Map<String, Value>,
+        bin: Option<&'a [u8]>,
+    ) -> Self {
+        Doc {
+            path,
+            base_dir,
+            root,
+            bin,
+            buffers: RefCell::default(),
+            decoded_views: RefCell::default(),
+            skipped: RefCell::default(),
+        }
+    }
+
     /// A malformed-document error about this file.
-    pub(super) fn malformed(&self, message: String) -> LoadError {
+    pub(crate) fn malformed(&self, message: String) -> LoadError {
         LoadError::MalformedGltf {
             path: self.path.to_owned(),
             message,
@@ -81,7 +101,7 @@ impl Doc<'_> {
     }
 
     /// Records that `part` was passed over, and why.
-    pub(super) fn skip(&self, part: impl Into<String>, reason: impl Into<String>) {
+    pub(crate) fn skip(&self, part: impl Into<String>, reason: impl Into<String>) {
         self.skipped.borrow_mut().push(Skipped {
             part: part.into(),
             reason: reason.into(),
@@ -89,7 +109,7 @@ impl Doc<'_> {
     }
 
     /// The bytes of buffer `index`, read once.
-    pub(super) fn buffer(&self, index: usize) -> Result<Arc<[u8]>, LoadError> {
+    pub(crate) fn buffer(&self, index: usize) -> Result<Arc<[u8]>, LoadError> {
         if let Some(b) = self.buffers.borrow().get(&index) {
             return Ok(b.clone());
         }
@@ -134,15 +154,7 @@ pub fn load_slice(
     let root = value
         .as_object()
         .ok_or_else(|| malformed("the document is not a JSON object".into()))?;
-    let doc = Doc {
-        path,
-        base_dir,
-        root,
-        bin,
-        buffers: RefCell::default(),
-        decoded_views: RefCell::default(),
-        skipped: RefCell::default(),
-    };
+    let doc = Doc::new(path, base_dir, root, bin);
     check_extensions(&doc)?;
     note_unused_parts(&doc);
     let images = materials::load_images(&doc)?;

@@ -9,15 +9,15 @@ use super::json::element;
 use crate::error::LoadError;
 
 /// Decodes `%XX` escapes (RFC 3986); a `%` not followed by two hex digits is kept as it is.
-pub(super) fn percent_decode(input: &str) -> Vec<u8> {
+pub(crate) fn percent_decode(input: &str) -> Vec<u8> {
     percent_encoding::percent_decode_str(input).collect()
 }
 
 /// The bytes and MIME type of a `data:` URI.
-pub(super) type DataUri = (Vec<u8>, Option<String>);
+pub(crate) type DataUri = (Vec<u8>, Option<String>);
 
 /// Decodes a `data:` URI; `None` when `uri` is not one.
-pub(super) fn decode_data_uri(uri: &str) -> Option<Result<DataUri, String>> {
+pub(crate) fn decode_data_uri(uri: &str) -> Option<Result<DataUri, String>> {
     let scheme = uri.get(..5)?;
     if !scheme.eq_ignore_ascii_case("data:") {
         return None;
@@ -52,7 +52,7 @@ pub(super) fn decode_data_uri(uri: &str) -> Option<Result<DataUri, String>> {
 
 /// True when `uri` starts with a URI scheme (`http:`, `file:` …); a single letter followed
 /// by `:` is taken for a Windows drive instead.
-pub(super) fn has_scheme(uri: &str) -> bool {
+pub(crate) fn has_scheme(uri: &str) -> bool {
     let Some((scheme, _)) = uri.split_once(':') else {
         return false;
     };
@@ -64,7 +64,7 @@ pub(super) fn has_scheme(uri: &str) -> bool {
 }
 
 /// Turns a relative URI reference into a path: percent-decoded, joined with `base_dir`.
-pub(super) fn uri_to_path(uri: &str, base_dir: Option<&Path>) -> Result<PathBuf, String> {
+pub(crate) fn uri_to_path(uri: &str, base_dir: Option<&Path>) -> Result<PathBuf, String> {
     if has_scheme(uri) {
         return Err(format!(
             "URI {uri:?}: only data: URIs and relative paths are supported"
@@ -82,7 +82,7 @@ pub(super) fn uri_to_path(uri: &str, base_dir: Option<&Path>) -> Result<PathBuf,
 /// URI, or a file beside the asset. Read only when an accessor, view or image needs it, so
 /// a buffer nothing reads (a remote one, a meshopt fallback without data) never stops a
 /// file from loading.
-pub(super) fn load_buffer(doc: &Doc<'_>, index: usize) -> Result<Arc<[u8]>, LoadError> {
+pub(crate) fn load_buffer(doc: &Doc<'_>, index: usize) -> Result<Arc<[u8]>, LoadError> {
     let error = |message: String| LoadError::Buffer {
         path: doc.path.to_owned(),
         buffer: index,

@@ -9,22 +9,22 @@ use super::json::{Obj, element};
 use crate::error::LoadError;
 
 /// The bytes of a buffer view (`data[offset..offset + length]`) and its stride.
-pub(super) struct View {
+pub(crate) struct View {
     data: Arc<[u8]>,
     offset: usize,
-    pub(super) length: usize,
-    pub(super) stride: Option<usize>,
+    pub(crate) length: usize,
+    pub(crate) stride: Option<usize>,
 }
 
 impl View {
     /// The view's bytes.
-    pub(super) fn bytes(&self) -> &[u8] {
+    pub(crate) fn bytes(&self) -> &[u8] {
         &self.data[self.offset..self.offset + self.length]
     }
 }
 
 /// Buffer view `index`, with its compressed data decoded.
-pub(super) fn view(doc: &Doc<'_>, index: usize) -> Result<View, LoadError> {
+pub(crate) fn view(doc: &Doc<'_>, index: usize) -> Result<View, LoadError> {
     let what = format!("bufferView {index}");
     let v = element(doc.root, "bufferViews", index, &what).map_err(|m| doc.malformed(m))?;
     let field = |r: Result<Option<u64>, String>| r.map_err(|m| doc.malformed(m));
