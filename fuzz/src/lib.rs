@@ -4,7 +4,9 @@
 //!
 //! Each function panics exactly when a documented guarantee is broken: the loaders return
 //! a scene whose primitives validate or an error (whose message can be formatted), never a
-//! panic; every tangent method's frames pass [`TangentFrames::check_guarantees`].
+//! panic; every tangent method's frames pass [`TangentFrames::check_guarantees`]; `tbn
+//! fix`'s writer turns a file that loads into one that loads with the same meshes, and
+//! fixing that again changes nothing.
 
 use std::path::Path;
 
@@ -15,7 +17,7 @@ use tbn_core::{
 };
 
 /// The fuzz targets, by name (each a function of this crate and a bin of `fuzz_targets/`).
-pub const TARGETS: [&str; 4] = ["gltf", "obj", "normal_map", "tangents"];
+pub const TARGETS: [&str; 5] = ["gltf", "obj", "normal_map", "tangents", "fix"];
 
 /// Images larger than this are not decoded by the loader targets (decoding is fuzzed, but
 /// a large valid image only costs time).
@@ -178,5 +180,50 @@ fn check_loaded(loaded: Result<Scene, tbn_core::LoadError>) {
         {
             drop(e.to_string());
         }
+    }
+}
+
+/// glTF JSON or GLB bytes through `tbn fix`'s writer (to a GLB): an error, or a file that
+/// loads again with the same meshes — every corner at the same position — and that a
+/// second fix leaves as it is.
+pub fn fix(data: &[u8]) {
+    use tbn_core::fix::{Container, FixOptions, fix_gltf};
+    let path = Path::new("fuzz.gltf");
+    let options = FixOptions::default();
+    let fixed = match fix_gltf(data, None, path, &options, Container::Glb, None) {
+        Ok(f) => f,
+        Err(e) => return drop(e.to_string()),
+    };
+    let before = match tbn_core::loaders::gltf::load_slice(data, None, path) {
+        Ok(s) => s,
+        Err(e) => panic!("fixed a file that does not load: {e}"),
+    };
+    let after = match tbn_core::loaders::gltf::load_slice(&fixed.document, None, path) {
+        Ok(s) => s,
+        Err(e) => panic!("the fixed file does not load: {e}"),
+    };
+    assert_eq!(before.meshes.len(), after.meshes.len(), "meshes");
+    for (m, (a, b)) in before.meshes.iter().zip(&after.meshes).enumerate() {
+        assert_eq!(
+            a.primitives.len(),
+            b.primitives.len(),
+            "mesh {m}: primitives"
+        );
+        for (pa, pb) in a.primitives.iter().zip(&b.primitives) {
+            let (pa, pb) = (&pa.primitive, &pb.primitive);
+            assert_eq!(pa.indices.len(), pb.indices.len(), "mesh {m}: corners");
+            for (&i, &j) in pa.indices.iter().zip(&pb.indices) {
+                let (x, y) = (pa.positions[i as usize], pb.positions[j as usize]);
+                assert_eq!(
+                    x.to_array().map(f32::to_bits),
+                    y.to_array().map(f32::to_bits),
+                    "mesh {m}: a corner moved"
+                );
+            }
+        }
+    }
+    match fix_gltf(&fixed.document, None, path, &options, Container::Glb, None) {
+        Ok(again) => assert!(!again.changed, "a second fix changed {:?}", again.changes),
+        Err(e) => panic!("the fixed file cannot be fixed again: {e}"),
     }
 }

@@ -13,6 +13,7 @@ fn every_kept_input_passes_its_target() {
             "obj" => tbn_fuzz::obj,
             "normal_map" => tbn_fuzz::normal_map,
             "tangents" => tbn_fuzz::tangents,
+            "fix" => tbn_fuzz::fix,
             other => panic!("no function for target {other}"),
         };
         let dir = root.join(target);

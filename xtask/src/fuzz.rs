@@ -9,7 +9,7 @@ use std::process::Command;
 use anyhow::{Context, Result, bail};
 
 /// The targets of `fuzz/Cargo.toml`, in the order they run.
-const TARGETS: [&str; 4] = ["gltf", "obj", "normal_map", "tangents"];
+const TARGETS: [&str; 5] = ["gltf", "obj", "normal_map", "tangents", "fix"];
 
 /// libFuzzer's limits: RSS in MB, seconds per input, and the largest input (bytes).
 const RSS_LIMIT_MB: u32 = 2048;
@@ -212,6 +212,7 @@ fn seed(fuzz: &Path) -> Result<()> {
     }
     for (name, json) in tbn_test_assets::lenient::valid() {
         add("gltf", name, json.as_bytes())?;
+        add("fix", name, json.as_bytes())?;
     }
     for b in tbn_test_assets::lenient::broken() {
         add("gltf", b.name, b.json.as_bytes())?;
@@ -232,6 +233,7 @@ fn seed(fuzz: &Path) -> Result<()> {
         if file.ends_with(".gltf") {
             if let Some(inlined) = inline_buffers(&path)? {
                 add("gltf", &stem, &inlined)?;
+                add("fix", &stem, &inlined)?;
             }
         } else if file.ends_with(".obj") {
             let mut bytes = std::fs::read(&path)?;

@@ -10,6 +10,7 @@ use std::process::Command;
 
 use anyhow::{Context, Result, bail};
 
+mod docs;
 mod fuzz;
 
 fn main() -> Result<()> {
@@ -23,7 +24,8 @@ fn main() -> Result<()> {
         Some("fuzz") => fuzz::fuzz(&root, &args[1..]),
         Some("conformance") => {
             prepare_gpu()?;
-            conformance(&root)
+            conformance(&root)?;
+            docs::fix_picture(&root, &assets_dir(&root))
         }
         Some("bench") => {
             prepare_gpu()?;
@@ -53,7 +55,8 @@ fn main() -> Result<()> {
                  build         release build of the workspace\n  \
                  assets [--check]  write (or verify) the built-in scene's textures in assets/\n  \
                  snapshots [--accept]  list changed image and insta snapshots; accept them\n  \
-                 conformance   render the Khronos conformance models into docs/conformance/\n  \
+                 conformance   render the Khronos conformance models into docs/conformance/\n                \
+                 and docs/fix-before-after.png (gltfpack -gt against tbn fix)\n  \
                  fuzz [--seconds N] [--target NAME]\n                \
                  run the cargo-fuzz targets of fuzz/ in turn (nightly; N s each, default 60)\n  \
                  bench [--quick] [--json PATH] [--readme]\n                \
@@ -94,9 +97,7 @@ fn cargo(root: &Path, args: &[&str]) -> Result<()> {
 }
 
 fn test(root: &Path, extra: &[String]) -> Result<()> {
-    let assets = std::env::var_os("TBN_ASSETS")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| root.join("../shared/assets"));
+    let assets = assets_dir(root);
     if assets.is_dir() {
         eprintln!("xtask: shared assets at {}", assets.display());
     } else {
@@ -200,10 +201,15 @@ const CONFORMANCE: [&str; 4] = [
     "NegativeScaleTest",
 ];
 
-fn conformance(root: &Path) -> Result<()> {
-    let assets = std::env::var_os("TBN_ASSETS")
+/// The shared assets: `$TBN_ASSETS`, else `../shared/assets` beside the repository.
+fn assets_dir(root: &Path) -> PathBuf {
+    std::env::var_os("TBN_ASSETS")
         .map(PathBuf::from)
-        .unwrap_or_else(|| root.join("../shared/assets"));
+        .unwrap_or_else(|| root.join("../shared/assets"))
+}
+
+fn conformance(root: &Path) -> Result<()> {
+    let assets = assets_dir(root);
     let out = root.join("docs/conformance");
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
     for model in CONFORMANCE {

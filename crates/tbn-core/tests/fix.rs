@@ -417,14 +417,49 @@ fn a_fix_keeps_everything_it_does_not_mean_to_change() {
         let (b, a) = (b.as_u64().unwrap() as usize, a.as_u64().unwrap() as usize);
         assert_eq!(all(&after, &bufs_after, a), all(&before, &bufs_before, b));
     }
-    // The replaced accessors are gone and nothing refers past the end.
-    let n = after["accessors"].as_array().unwrap().len();
-    assert_eq!(
-        n,
-        13 - 10 + 10 + 1,
-        "13, less the 10 replaced (8 attributes, the morph target, the indices), plus their \
-         10 expanded copies and TANGENT"
-    );
+    // The file uses an extension tbn does not know, which might refer to accessors where
+    // tbn cannot see: the replaced ones stay (13 + 10 expanded copies + TANGENT).
+    assert_eq!(after["accessors"].as_array().unwrap().len(), 24);
+    // Without it they go: 13, less the 10 replaced (8 attributes, the morph target, the
+    // indices), plus their 10 copies and TANGENT; the skin and the animation still find
+    // their data.
+    let mut plain: Value = serde_json::from_str(&json).unwrap();
+    let root = plain.as_object_mut().unwrap();
+    root.remove("extensionsUsed");
+    root.remove("extensions");
+    plain["meshes"][0]["primitives"][0]
+        .as_object_mut()
+        .unwrap()
+        .remove("extensions");
+    let fixed_plain = fix_gltf(
+        &serde_json::to_vec(&plain).unwrap(),
+        Some(&dir),
+        &path,
+        &FixOptions::default(),
+        Container::Gltf,
+        Some("rich.bin"),
+    )
+    .unwrap();
+    let after_plain: Value = serde_json::from_slice(&fixed_plain.document).unwrap();
+    assert_eq!(after_plain["accessors"].as_array().unwrap().len(), 14);
+    let uri = after_plain["buffers"][0]["uri"].as_str().unwrap();
+    let data_plain = vec![base64::decode(uri.split_once("base64,").unwrap().1).unwrap()];
+    for (b, a) in [
+        (
+            &before["skins"][0]["inverseBindMatrices"],
+            &after_plain["skins"][0]["inverseBindMatrices"],
+        ),
+        (
+            &before["animations"][0]["samplers"][0]["output"],
+            &after_plain["animations"][0]["samplers"][0]["output"],
+        ),
+    ] {
+        let (b, a) = (b.as_u64().unwrap() as usize, a.as_u64().unwrap() as usize);
+        assert_eq!(
+            all(&after_plain, &data_plain, a),
+            all(&before, &bufs_before, b)
+        );
+    }
     // Fixing the output again changes nothing.
     let again = fix_gltf(
         &fixed.document,

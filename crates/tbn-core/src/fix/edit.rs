@@ -80,6 +80,46 @@ impl Editor {
         accessors.push(accessor);
         accessors.len() - 1
     }
+
+    /// A new FLOAT vertex-attribute accessor of type `ty` (`"VEC2"` …) over `floats`,
+    /// `dims` per element, in a new view; returns its index.
+    pub(crate) fn add_floats(&mut self, floats: &[f32], ty: &str, dims: usize) -> usize {
+        let bytes: Vec<u8> = floats.iter().flat_map(|f| f.to_le_bytes()).collect();
+        let view = self.add_view(&bytes, None, Some(ARRAY_BUFFER));
+        self.add_accessor(json!({
+            "bufferView": view,
+            "componentType": 5126,
+            "count": floats.len() / dims.max(1),
+            "type": ty,
+        }))
+    }
+
+    /// A new index accessor for `indices`: UNSIGNED_SHORT when every index fits, else
+    /// UNSIGNED_INT.
+    pub(crate) fn add_indices(&mut self, indices: &[u32]) -> usize {
+        let max = indices.iter().copied().max().unwrap_or(0);
+        let (bytes, component): (Vec<u8>, u32) = if max < u32::from(u16::MAX) {
+            (
+                indices
+                    .iter()
+                    .flat_map(|&i| (i as u16).to_le_bytes())
+                    .collect(),
+                5123,
+            )
+        } else {
+            (
+                indices.iter().flat_map(|&i| i.to_le_bytes()).collect(),
+                5125,
+            )
+        };
+        let view = self.add_view(&bytes, None, Some(ELEMENT_ARRAY_BUFFER));
+        self.add_accessor(json!({
+            "bufferView": view,
+            "componentType": component,
+            "count": indices.len(),
+            "type": "SCALAR",
+        }))
+    }
 }
 
 /// Calls `f` on every accessor reference the document holds where glTF and the
@@ -91,25 +131,18 @@ pub(crate) fn accessor_refs(root: &mut Map<String, Value>, f: &mut dyn FnMut(&mu
             m.values_mut().for_each(&mut *f);
         }
     };
-    for mesh in list(root, "meshes") {
-        for p in mesh
-            .get_mut("primitives")
+    for p in primitives(root) {
+        each_value(p.get_mut("attributes"), f);
+        if let Some(i) = p.get_mut("indices") {
+            f(i);
+        }
+        for t in p
+            .get_mut("targets")
             .and_then(Value::as_array_mut)
             .into_iter()
             .flatten()
         {
-            each_value(p.get_mut("attributes"), f);
-            if let Some(i) = p.get_mut("indices") {
-                f(i);
-            }
-            for t in p
-                .get_mut("targets")
-                .and_then(Value::as_array_mut)
-                .into_iter()
-                .flatten()
-            {
-                each_value(Some(t), f);
-            }
+            each_value(Some(t), f);
         }
     }
     for skin in list(root, "skins") {
@@ -160,22 +193,25 @@ pub(crate) fn view_refs(root: &mut Map<String, Value>, f: &mut dyn FnMut(&mut Va
             f(v);
         }
     }
-    for mesh in list(root, "meshes") {
-        for p in mesh
-            .get_mut("primitives")
+    for p in primitives(root) {
+        let draco = p
+            .get_mut("extensions")
+            .and_then(|e| e.get_mut("KHR_draco_mesh_compression"))
+            .and_then(|d| d.get_mut("bufferView"));
+        if let Some(v) = draco {
+            f(v);
+        }
+    }
+}
+
+/// Every primitive of every mesh.
+fn primitives(root: &mut Map<String, Value>) -> impl Iterator<Item = &mut Value> {
+    list(root, "meshes").flat_map(|mesh| {
+        mesh.get_mut("primitives")
             .and_then(Value::as_array_mut)
             .into_iter()
             .flatten()
-        {
-            let draco = p
-                .get_mut("extensions")
-                .and_then(|e| e.get_mut("KHR_draco_mesh_compression"))
-                .and_then(|d| d.get_mut("bufferView"));
-            if let Some(v) = draco {
-                f(v);
-            }
-        }
-    }
+    })
 }
 
 /// The elements of top-level array `key` (none when absent).
@@ -184,6 +220,34 @@ fn list<'a>(root: &'a mut Map<String, Value>, key: &str) -> impl Iterator<Item =
         .and_then(Value::as_array_mut)
         .into_iter()
         .flatten()
+}
+
+/// Extensions whose JSON refers to no accessor or buffer view, or only where
+/// [`accessor_refs`] and [`view_refs`] look.
+const KNOWN_EXTENSIONS: [&str; 12] = [
+    "KHR_texture_transform",
+    "KHR_mesh_quantization",
+    "EXT_meshopt_compression",
+    "KHR_meshopt_compression",
+    "EXT_texture_webp",
+    "KHR_texture_basisu",
+    "KHR_lights_punctual",
+    "KHR_materials_variants",
+    "KHR_draco_mesh_compression",
+    "EXT_mesh_gpu_instancing",
+    "KHR_animation_pointer",
+    "KHR_xmp_json_ld",
+];
+
+/// Whether every extension the document uses is one whose references tbn knows
+/// (`KHR_materials_*` refer to textures only).
+pub(crate) fn every_extension_known(root: &Map<String, Value>) -> bool {
+    root.get("extensionsUsed")
+        .and_then(Value::as_array)
+        .into_iter()
+        .flatten()
+        .filter_map(Value::as_str)
+        .all(|e| e.starts_with("KHR_materials_") || KNOWN_EXTENSIONS.contains(&e))
 }
 
 /// How many references each element of `key` has, by `refs`.

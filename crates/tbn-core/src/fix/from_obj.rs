@@ -8,16 +8,16 @@
 
 use std::path::Path;
 
-use glam::{Vec2, Vec3, Vec4};
+use glam::{Vec2, Vec3};
 use serde_json::{Map, Value, json};
 
-use super::edit::{ARRAY_BUFFER, ELEMENT_ARRAY_BUFFER, Editor};
+use super::edit::Editor;
 use super::{Action, Change, Container, FixError, FixOptions, Fixed, write};
 use crate::error::LoadError;
 use crate::material::{Material, TextureRef};
 use crate::mesh::{ImageSource, Primitive, Scene, UvConvention};
 use crate::policy::{self, Decision};
-use crate::tangents::{TangentFrames, TangentOptions};
+use crate::tangents::TangentFrames;
 
 /// Writes OBJ `scene` (loaded from `path`) as glTF of kind `container`, with tangents
 /// where its materials need them; a `.gltf`'s buffer file is named `bin_name`.
@@ -189,24 +189,7 @@ fn primitive(
     let (frames, action): (Option<TangentFrames>, Action) =
         match policy::decide(scene, p, super::policy(options)) {
             Decision::Generate { method, uv_set, .. } => {
-                let method = if method == crate::TangentMethod::MikkTSpace {
-                    options.method
-                } else {
-                    method
-                };
-                let uv_set = options.uv_set.unwrap_or(uv_set);
-                let f = crate::generate(
-                    p,
-                    &TangentOptions {
-                        uv_set,
-                        ..TangentOptions::new(method)
-                    },
-                )?;
-                let action = Action::WroteTangents {
-                    method,
-                    split_vertices: f.split_vertices,
-                    added_vertices: f.tangents.len() - f.vertex_count,
-                };
+                let (f, action) = super::generate(p, method, uv_set, options)?;
                 (Some(f), action)
             }
             Decision::Impossible { reason } => (None, Action::Left { reason }),
@@ -238,30 +221,17 @@ fn primitive(
                 UvConvention::TopLeft => uv,
             })
             .collect();
-        let bytes: Vec<u8> = uvs
-            .iter()
-            .flat_map(|v| v.to_array())
-            .flat_map(f32::to_le_bytes)
-            .collect();
-        let view = ed.add_view(&bytes, None, Some(ARRAY_BUFFER));
-        let a = ed.add_accessor(json!({ "bufferView": view, "componentType": 5126, "count": uvs.len(), "type": "VEC2" }));
+        let floats: Vec<f32> = uvs.iter().flat_map(|v| v.to_array()).collect();
+        let a = ed.add_floats(&floats, "VEC2", 2);
         attributes.insert(format!("TEXCOORD_{set}"), a.into());
     }
     if let Some(f) = &frames {
-        let bytes: Vec<u8> = f
-            .tangents
-            .iter()
-            .flat_map(|t: &Vec4| t.to_array())
-            .flat_map(f32::to_le_bytes)
-            .collect();
-        let view = ed.add_view(&bytes, None, Some(ARRAY_BUFFER));
-        let a = ed.add_accessor(json!({ "bufferView": view, "componentType": 5126, "count": f.tangents.len(), "type": "VEC4" }));
+        let floats: Vec<f32> = f.tangents.iter().flat_map(|t| t.to_array()).collect();
+        let a = ed.add_floats(&floats, "VEC4", 4);
         attributes.insert("TANGENT".into(), a.into());
     }
     let indices = frames.as_ref().map_or(&p.indices[..], |f| &f.indices[..]);
-    let index_bytes: Vec<u8> = indices.iter().flat_map(|i| i.to_le_bytes()).collect();
-    let view = ed.add_view(&index_bytes, None, Some(ELEMENT_ARRAY_BUFFER));
-    let i = ed.add_accessor(json!({ "bufferView": view, "componentType": 5125, "count": indices.len(), "type": "SCALAR" }));
+    let i = ed.add_indices(indices);
     let mut out = json!({ "attributes": attributes, "indices": i });
     if let Some(m) = p.material {
         out["material"] = m.into();
@@ -271,14 +241,8 @@ fn primitive(
 
 /// A VEC3 FLOAT accessor of `values`, with `min`/`max` when asked (POSITION needs them).
 fn vec3_accessor(ed: &mut Editor, values: &[Vec3], bounds: bool) -> usize {
-    let bytes: Vec<u8> = values
-        .iter()
-        .flat_map(|v| v.to_array())
-        .flat_map(f32::to_le_bytes)
-        .collect();
-    let view = ed.add_view(&bytes, None, Some(ARRAY_BUFFER));
-    let mut a =
-        json!({ "bufferView": view, "componentType": 5126, "count": values.len(), "type": "VEC3" });
+    let floats: Vec<f32> = values.iter().flat_map(|v| v.to_array()).collect();
+    let index = ed.add_floats(&floats, "VEC3", 3);
     if bounds {
         let min = values
             .iter()
@@ -288,8 +252,9 @@ fn vec3_accessor(ed: &mut Editor, values: &[Vec3], bounds: bool) -> usize {
             .iter()
             .copied()
             .fold(Vec3::splat(f32::NEG_INFINITY), Vec3::max);
+        let a = &mut ed.array("accessors")[index];
         a["min"] = min.to_array().into();
         a["max"] = max.to_array().into();
     }
-    ed.add_accessor(a)
+    index
 }

@@ -7,7 +7,8 @@
 //! reconstruction from [`Scene`]: meshes, materials, animations, skins, cameras, `extras`
 //! and unknown extensions come back as they were, image bytes are never touched, and only
 //! the accessors and buffer views a fix replaced — and nothing else references any more —
-//! are removed. New data is appended to one buffer (the GLB binary chunk, or the first
+//! are removed (unless the file uses an extension tbn does not know, which might refer to
+//! them where tbn cannot see). New data is appended to one buffer (the GLB binary chunk, or the first
 //! buffer with data); the old bytes stay unless [`FixOptions::compact`] asks.
 //!
 //! Where a vertex's corners get different frames the vertex is split: every attribute of
@@ -212,13 +213,17 @@ pub fn fix_gltf(
             action,
         });
     }
-    edit::remove_orphans(
-        &mut ed.root,
-        "accessors",
-        &before_accessors,
-        edit::accessor_refs,
-    );
-    edit::remove_orphans(&mut ed.root, "bufferViews", &before_views, edit::view_refs);
+    // An extension tbn does not know may refer to accessors or views where it cannot see:
+    // then nothing is removed (the validator may list the replaced ones as unused).
+    if edit::every_extension_known(&original) {
+        edit::remove_orphans(
+            &mut ed.root,
+            "accessors",
+            &before_accessors,
+            edit::accessor_refs,
+        );
+        edit::remove_orphans(&mut ed.root, "bufferViews", &before_views, edit::view_refs);
+    }
     let dropped = if options.compact {
         edit::compact(&mut ed)
     } else {
@@ -262,6 +267,36 @@ fn policy(options: &FixOptions) -> TangentPolicy {
     }
 }
 
+/// The frames the policy's `Generate { method, uv_set }` asks for, with `options`'
+/// method and UV set where they choose otherwise.
+fn generate(
+    p: &crate::mesh::Primitive,
+    method: TangentMethod,
+    uv_set: usize,
+    options: &FixOptions,
+) -> Result<(crate::tangents::TangentFrames, Action), TangentError> {
+    // The policy's default method gives way to the one asked for.
+    let method = if method == TangentMethod::MikkTSpace {
+        options.method
+    } else {
+        method
+    };
+    let uv_set = options.uv_set.unwrap_or(uv_set);
+    let frames = crate::generate(
+        p,
+        &TangentOptions {
+            uv_set,
+            ..TangentOptions::new(method)
+        },
+    )?;
+    let action = Action::WroteTangents {
+        method,
+        split_vertices: frames.split_vertices,
+        added_vertices: frames.tangents.len() - frames.vertex_count,
+    };
+    Ok((frames, action))
+}
+
 /// Decides and carries out the fix of one primitive.
 fn fix_primitive(
     doc: &Doc<'_>,
@@ -302,31 +337,15 @@ fn fix_primitive(
                         .into(),
                 });
             }
-            let method = if method == TangentMethod::MikkTSpace {
-                options.method
-            } else {
-                method
-            };
-            let uv_set = options.uv_set.unwrap_or(uv_set);
-            let frames = crate::generate(
-                p,
-                &TangentOptions {
-                    uv_set,
-                    ..TangentOptions::new(method)
-                },
-            )
-            .map_err(|source| FixError::Tangents {
-                path: doc.path.to_owned(),
-                mesh: m,
-                primitive: mp.index,
-                source,
-            })?;
+            let (frames, action) =
+                generate(p, method, uv_set, options).map_err(|source| FixError::Tangents {
+                    path: doc.path.to_owned(),
+                    mesh: m,
+                    primitive: mp.index,
+                    source,
+                })?;
             split::write_frames(doc, ed, (m, mp.index), &frames)?;
-            Ok(Action::WroteTangents {
-                method,
-                split_vertices: frames.split_vertices,
-                added_vertices: frames.tangents.len() - frames.vertex_count,
-            })
+            Ok(action)
         }
     }
 }

@@ -2,9 +2,9 @@
 //! method split vertices, every attribute and morph-target attribute copied for the new
 //! vertices (in its own component type) and a new index list.
 
-use serde_json::{Map, Value, json};
+use serde_json::{Map, Value};
 
-use super::edit::{ARRAY_BUFFER, ELEMENT_ARRAY_BUFFER, Editor};
+use super::edit::{ARRAY_BUFFER, Editor};
 use crate::error::LoadError;
 use crate::loaders::gltf::Doc;
 use crate::loaders::gltf::accessors::{ReadError, accessor};
@@ -43,19 +43,8 @@ pub(crate) fn write_frames(
     (m, p): (usize, usize),
     frames: &TangentFrames,
 ) -> Result<(), LoadError> {
-    let tangents: Vec<u8> = frames
-        .tangents
-        .iter()
-        .flat_map(|t| t.to_array())
-        .flat_map(f32::to_le_bytes)
-        .collect();
-    let view = ed.add_view(&tangents, None, Some(ARRAY_BUFFER));
-    let tangent = ed.add_accessor(json!({
-        "bufferView": view,
-        "componentType": 5126,
-        "count": frames.tangents.len(),
-        "type": "VEC4",
-    }));
+    let floats: Vec<f32> = frames.tangents.iter().flat_map(|t| t.to_array()).collect();
+    let tangent = ed.add_floats(&floats, "VEC4", 4);
     let split = frames.tangents.len() != frames.vertex_count;
     let original = doc
         .root
@@ -88,7 +77,7 @@ pub(crate) fn write_frames(
         }
     }
     attributes.insert("TANGENT".into(), tangent.into());
-    let indices = split.then(|| write_indices(ed, &frames.indices));
+    let indices = split.then(|| ed.add_indices(&frames.indices));
     let Some(prim) = primitive_mut(&mut ed.root, m, p) else {
         return Ok(());
     };
@@ -162,31 +151,4 @@ fn expand(
     new.insert("bufferView".into(), view.into());
     new.insert("count".into(), source.len().into());
     Ok(ed.add_accessor(Value::Object(new)))
-}
-
-/// A new index accessor for `indices`: UNSIGNED_SHORT when every index fits, else
-/// UNSIGNED_INT.
-fn write_indices(ed: &mut Editor, indices: &[u32]) -> usize {
-    let max = indices.iter().copied().max().unwrap_or(0);
-    let (bytes, component): (Vec<u8>, u32) = if max < u32::from(u16::MAX) {
-        (
-            indices
-                .iter()
-                .flat_map(|&i| (i as u16).to_le_bytes())
-                .collect(),
-            5123,
-        )
-    } else {
-        (
-            indices.iter().flat_map(|&i| i.to_le_bytes()).collect(),
-            5125,
-        )
-    };
-    let view = ed.add_view(&bytes, None, Some(ELEMENT_ARRAY_BUFFER));
-    ed.add_accessor(json!({
-        "bufferView": view,
-        "componentType": component,
-        "count": indices.len(),
-        "type": "SCALAR",
-    }))
 }

@@ -2,8 +2,6 @@
 //! binary chunk) or `.gltf` JSON with the main buffer in a `.bin` beside it — and the
 //! other files the output refers to.
 
-use std::path::Path;
-
 use percent_encoding::{AsciiSet, CONTROLS, percent_decode_str, utf8_percent_encode};
 use serde_json::{Map, Value};
 
@@ -11,7 +9,7 @@ use super::Container;
 use super::edit::Editor;
 use crate::error::LoadError;
 use crate::loaders::gltf::Doc;
-use crate::loaders::gltf::uris::has_scheme;
+use crate::loaders::gltf::uris::{has_scheme, uri_to_path};
 
 /// What a URI path must escape: controls, space and the characters that end a path.
 const URI_PATH: &AsciiSet = &CONTROLS.add(b' ').add(b'"').add(b'#').add(b'%').add(b'?');
@@ -84,7 +82,13 @@ pub(crate) fn embed_images(doc: &Doc<'_>, ed: &mut Editor) -> Result<(), LoadErr
             continue;
         };
         let decoded = percent_decode_str(&uri).decode_utf8_lossy().into_owned();
-        let file = doc.base_dir.unwrap_or(Path::new("")).join(&decoded);
+        if doc.base_dir.is_none() {
+            return Err(doc.malformed(format!(
+                "image {i} refers to the external file {uri:?}, but no base folder was given"
+            )));
+        }
+        let file = uri_to_path(&uri, doc.base_dir)
+            .map_err(|m| doc.malformed(format!("image {i}: {m}")))?;
         let bytes = std::fs::read(&file).map_err(|source| LoadError::Io { path: file, source })?;
         let view = ed.add_view(&bytes, None, None);
         let image = &mut ed.root["images"][i];
