@@ -226,7 +226,9 @@ fn a_folder_is_fixed_file_by_file_and_one_bad_file_stops_nothing() {
         input.join("mirror.glb"),
     )
     .expect("copies");
-    normal_tangent_test(&input.join("sub")).expect("copied");
+    let sub = normal_tangent_test(&input.join("sub")).expect("copied");
+    // A twin referring to the same .bin and images: fixed in parallel, both copy them.
+    std::fs::copy(&sub, input.join("sub/twin.gltf")).expect("copies");
     std::fs::write(input.join("broken.gltf"), b"{ not json").expect("writes");
     let out = dir.join("out");
     let o = tbn(&["fix", s(&input), "--out", s(&out)]);
@@ -239,6 +241,8 @@ fn a_folder_is_fixed_file_by_file_and_one_bad_file_stops_nothing() {
     assert!(t.contains("failed: ") && t.contains("broken.gltf"), "{t}");
     assert!(out.join("mirror.glb").exists() && out.join("sub/NormalTangentTest.gltf").exists());
     assert!(out.join("sub/NormalTangentTest.bin").exists() && !out.join("broken.gltf").exists());
+    assert!(out.join("sub/twin.gltf").exists() && out.join("sub/twin.bin").exists());
+    no_temporaries(&out.join("sub"));
     // JSON Lines: one object per file.
     let o = tbn(&["fix", s(&input), "--out", s(&dir.join("out2")), "--json"]);
     let lines: Vec<serde_json::Value> = String::from_utf8_lossy(&o.stdout)
@@ -250,7 +254,7 @@ fn a_folder_is_fixed_file_by_file_and_one_bad_file_stops_nothing() {
         .map(|l| l["status"].as_str().expect("status"))
         .collect();
     statuses.sort_unstable();
-    assert_eq!(statuses, ["failed", "fixed", "unchanged"]);
+    assert_eq!(statuses, ["failed", "fixed", "fixed", "unchanged"]);
     // `tbn check` takes the folder too.
     let o = tbn(&["check", s(&input)]);
     let t = text(&o);

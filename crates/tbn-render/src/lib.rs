@@ -23,6 +23,7 @@ mod prepare;
 mod renderer;
 mod samplers;
 mod target;
+mod texture_table;
 mod texture_transform;
 pub mod textures;
 mod uniforms;
@@ -33,10 +34,11 @@ pub use default_scene::default_scene;
 pub use lines::line_vertices;
 pub use options::{LineOptions, RenderOptions, ShadingSpace, UnknownView, UploadOptions, View};
 pub use prepare::{
-    Placed, PreparedScene, TextureCache, placed_primitives, prepare, prepare_cached, prepare_with,
+    Placed, PreparedScene, placed_primitives, prepare, prepare_cached, prepare_with,
 };
 pub use renderer::Renderer;
 pub use target::RenderTarget;
+pub use texture_table::TextureCache;
 pub use upload::GpuScene;
 
 /// Why rendering failed.

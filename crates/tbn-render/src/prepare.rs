@@ -5,18 +5,19 @@
 //! [`crate::Renderer::upload_prepared`] then only creates buffers.
 
 use std::collections::HashMap;
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 
 use glam::{Mat4, Vec2, Vec3, Vec4};
 use tbn_core::policy::Decision;
 use tbn_core::tangent_stage::{FrameSource, FramesKey, Generate, PrimitiveTangents, Resolved};
-use tbn_core::{Material, Primitive, Sampler, Scene, SourceFormat, TextureRef};
+use tbn_core::{Material, Primitive, Sampler, Scene, SourceFormat};
 
 use crate::RenderError;
 use crate::camera::Bounds;
 use crate::options::UploadOptions;
+use crate::texture_table::{TextureCache, TextureTable, TextureUse};
 use crate::texture_transform::uv_matrix;
-use crate::textures::{self, TextureData};
+use crate::textures::TextureData;
 use crate::uniforms::{FLAG_BASE_TEXTURE, FLAG_DOUBLE_SIDED, FLAG_TWO_CHANNEL, MaterialUniform};
 
 /// A texture as one primitive samples it: which decoded texture, with which sampler.
@@ -150,105 +151,6 @@ pub struct PreparedScene {
     pub placed: Vec<Placed>,
     /// Largest per-vertex method difference where the signs agree, degrees.
     pub max_diff_deg: f32,
-}
-
-/// How a texture is read, which decides how it is decoded and filtered into mips.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-enum TextureUse {
-    /// sRGB colour.
-    BaseColor,
-    /// Linear vectors, read with three channels or two.
-    Normal { two_channel: bool },
-}
-
-/// Decoded textures with their mips, by image index and use, kept between the uploads of
-/// one scene: preparing it again for another view decodes nothing twice. The keys are
-/// image indices, so a cache belongs to one scene; start a new one when the scene's images
-/// change.
-#[derive(Default)]
-pub struct TextureCache(Mutex<HashMap<(usize, TextureUse), Arc<TextureData>>>);
-
-impl TextureCache {
-    /// How many decoded textures it holds.
-    pub fn len(&self) -> usize {
-        self.0.lock().map_or(0, |m| m.len())
-    }
-
-    /// Holds none.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
-    fn get(&self, key: (usize, TextureUse)) -> Option<Arc<TextureData>> {
-        self.0.lock().ok()?.get(&key).cloned()
-    }
-
-    fn insert(&self, key: (usize, TextureUse), data: Arc<TextureData>) {
-        if let Ok(mut m) = self.0.lock() {
-            m.insert(key, data);
-        }
-    }
-}
-
-/// The textures of one upload: each (image, use) decoded once, from the cache when it
-/// has it.
-struct TextureTable<'a> {
-    scene: &'a Scene,
-    cache: &'a TextureCache,
-    textures: Vec<Arc<TextureData>>,
-    /// What each of `textures` is (see [`PreparedScene::texture_names`]).
-    names: Vec<String>,
-    positions: HashMap<(usize, TextureUse), usize>,
-}
-
-impl TextureTable<'_> {
-    fn slot(
-        &mut self,
-        texture: &TextureRef,
-        usage: TextureUse,
-    ) -> Result<TextureSlot, RenderError> {
-        let key = (texture.image, usage);
-        let position = match self.positions.get(&key) {
-            Some(&k) => k,
-            None => {
-                let data = match self.cache.get(key) {
-                    Some(data) => data,
-                    None => {
-                        let img = self
-                            .scene
-                            .images
-                            .get(texture.image)
-                            .ok_or(RenderError::MissingImage(texture.image))?
-                            .decode()?;
-                        let data = Arc::new(match usage {
-                            TextureUse::BaseColor => textures::base_color(&img),
-                            TextureUse::Normal { two_channel } => {
-                                textures::normal_map(&img, two_channel)
-                            }
-                        });
-                        self.cache.insert(key, data.clone());
-                        data
-                    }
-                };
-                self.textures.push(data);
-                let name = self
-                    .scene
-                    .images
-                    .get(texture.image)
-                    .and_then(|i| i.name.as_deref());
-                self.names.push(match name {
-                    Some(n) => format!("image {} ('{n}')", texture.image),
-                    None => format!("image {}", texture.image),
-                });
-                self.positions.insert(key, self.textures.len() - 1);
-                self.textures.len() - 1
-            }
-        };
-        Ok(TextureSlot {
-            texture: position,
-            sampler: texture.sampler,
-        })
-    }
 }
 
 /// Per output vertex of `resolved`, the largest angle over the corners that use it between
