@@ -8,17 +8,21 @@
 //! Run through `cargo xtask bench`, which builds in release mode.
 
 mod alloc;
+mod bandwidth;
+mod frame_times;
+mod generator;
 mod meshes;
 mod metrics;
+mod peers;
 mod report;
 
 use std::path::PathBuf;
-use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use serde::{Deserialize, Serialize};
-use tbn_core::{FaceWeighting, Precision, TangentFrames, TangentMethod, TangentOptions};
+use tbn_core::{Precision, TangentMethod};
 
+use generator::{Generator, Output, Timing, Variant};
 use meshes::BenchMesh;
 use metrics::{VsAnalytic, VsReference};
 
@@ -34,178 +38,18 @@ pub struct Results {
     pub quick: bool,
     /// One row per (mesh, method, precision, threads).
     pub results: Vec<Row>,
+    /// One thread's copy bandwidth, bytes per second (read + write), the denominator of
+    /// [`Row::bandwidth_floor_ms`].
+    #[serde(default)]
+    pub copy_bandwidth_bytes_per_s: Option<f64>,
     /// Frame cost of the renderer's plain and normal-mapped pipelines (null without an
     /// adapter).
     #[serde(default)]
-    pub render: Option<RenderBench>,
+    pub render: Option<frame_times::RenderBench>,
     /// The inspector's frame time under Xvfb (empty without the `tbn` release binary,
     /// Xvfb or an adapter).
     #[serde(default)]
-    pub inspector: Vec<InspectorBench>,
-}
-
-/// One configuration of the inspector, timed by `tbn --bench-frames` in a 1280×800 window
-/// under Xvfb: everything a frame costs (egui layout, the 3D render on lavapipe, egui's
-/// own rendering and the present).
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
-pub struct InspectorBench {
-    /// What was open, e.g. "ToyCar, T/B/N lines on every vertex".
-    pub case: String,
-    /// Window size.
-    pub width: u32,
-    /// Window size.
-    pub height: u32,
-    /// Frames timed.
-    pub frames: u32,
-    /// ms per frame.
-    pub ms_per_frame: f64,
-    /// 1000 / ms_per_frame.
-    pub fps: f64,
-}
-
-/// Times `tbn --bench-frames` for the cases of [`InspectorBench`]. Needs
-/// `target/release/tbn` (built by `cargo xtask bench`) and `xvfb-run`.
-fn inspector_bench() -> Vec<InspectorBench> {
-    let root = repo_root();
-    let tbn = root.join("target/release/tbn");
-    if !tbn.exists() {
-        eprintln!("bench: inspector rows skipped: {} not built", tbn.display());
-        return Vec::new();
-    }
-    let assets = tbn_test_assets::dir().ok();
-    let toycar = assets.map(|d| d.join("ToyCar/glTF/ToyCar.gltf"));
-    let mut cases: Vec<(String, Vec<String>)> = vec![("built-in scene".into(), vec![])];
-    if let Some(car) = toycar.filter(|p| p.exists()) {
-        let car = car.display().to_string();
-        cases.push(("ToyCar".into(), vec![car.clone()]));
-        cases.push((
-            "ToyCar, T/B/N lines on every vertex".into(),
-            vec![car.clone(), "--lines".into(), "1".into()],
-        ));
-        cases.push((
-            "ToyCar, lines on every vertex + texture panel".into(),
-            vec![car, "--lines".into(), "1".into(), "--texture-panel".into()],
-        ));
-    } else {
-        eprintln!("bench: ToyCar not found (TBN_ASSETS): only the built-in scene is timed");
-    }
-    let (w, h, frames) = (1280u32, 800u32, 120u32);
-    let mut out = Vec::new();
-    for (case, args) in cases {
-        let output = std::process::Command::new("xvfb-run")
-            .args(["-a", "-s", &format!("-screen 0 {w}x{h}x24")])
-            .arg(&tbn)
-            .args(["--size", &format!("{w}x{h}"), "--view", "lit"])
-            .args(["--bench-frames", &frames.to_string()])
-            .args(&args)
-            .env_remove("WAYLAND_DISPLAY")
-            .env_remove("WAYLAND_SOCKET")
-            .output();
-        let stdout = match output {
-            Ok(o) if o.status.success() => String::from_utf8_lossy(&o.stdout).into_owned(),
-            Ok(o) => {
-                eprintln!(
-                    "bench: inspector {case}: failed: {}",
-                    String::from_utf8_lossy(&o.stderr)
-                );
-                continue;
-            }
-            Err(e) => {
-                eprintln!("bench: inspector rows skipped: cannot run xvfb-run: {e}");
-                return out;
-            }
-        };
-        // "{n} frames at {w}x{h}: {ms} ms/frame ({fps} frames/s)"
-        let ms = stdout
-            .split(": ")
-            .nth(1)
-            .and_then(|t| t.split(' ').next())
-            .and_then(|t| t.parse::<f64>().ok());
-        let Some(ms) = ms else {
-            eprintln!("bench: inspector {case}: unexpected output {stdout:?}");
-            continue;
-        };
-        eprintln!(
-            "bench: inspector {case}: {ms:.2} ms/frame ({:.1} fps)",
-            1e3 / ms
-        );
-        out.push(InspectorBench {
-            case,
-            width: w,
-            height: h,
-            frames,
-            ms_per_frame: ms,
-            fps: 1e3 / ms,
-        });
-    }
-    out
-}
-
-/// The renderer on the built-in scene: the plain pipeline (interpolated normal) against the
-/// normal-mapped one (the assignment's tangent-space shading), same camera and size.
-#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
-pub struct RenderBench {
-    /// The adapter, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)".
-    pub adapter: String,
-    /// Frame size.
-    pub width: u32,
-    /// Frame size.
-    pub height: u32,
-    /// Frames timed after a warm-up.
-    pub frames: u32,
-    /// ms per frame, plain.
-    pub plain_ms: f64,
-    /// ms per frame, normal-mapped.
-    pub normal_mapped_ms: f64,
-    /// normal_mapped_ms / plain_ms.
-    pub ratio: f64,
-}
-
-fn render_bench() -> Option<RenderBench> {
-    use tbn_render::{Camera, RenderOptions, Renderer, UploadOptions, View};
-    let mut r = match Renderer::new_headless() {
-        Ok(r) => r,
-        Err(e) => {
-            eprintln!("bench: render rows skipped: {e}");
-            return None;
-        }
-    };
-    let gpu = r
-        .upload(&tbn_render::default_scene(), &UploadOptions::default())
-        .ok()?;
-    let camera = Camera::orbit(gpu.bounds, 30f32.to_radians(), 20f32.to_radians(), 2.8);
-    let (w, h, frames) = (512, 512, 60);
-    let target = r.target(w, h);
-    let mut cost = |view| -> Option<f64> {
-        let options = RenderOptions {
-            view,
-            ..Default::default()
-        };
-        r.render(&gpu, &camera, &options, &target);
-        r.read(&target).ok()?;
-        let t = Instant::now();
-        for _ in 0..frames {
-            r.render(&gpu, &camera, &options, &target);
-        }
-        // The read-back waits for every frame.
-        r.read(&target).ok()?;
-        Some(t.elapsed().as_secs_f64() * 1e3 / f64::from(frames))
-    };
-    let plain_ms = cost(View::LitFlat)?;
-    let normal_mapped_ms = cost(View::Lit)?;
-    let adapter = r.adapter_info().map(|a| a.name.clone()).unwrap_or_default();
-    eprintln!(
-        "bench: render {w}x{h} on {adapter}: plain {plain_ms:.2} ms, normal-mapped {normal_mapped_ms:.2} ms"
-    );
-    Some(RenderBench {
-        adapter,
-        width: w,
-        height: h,
-        frames,
-        plain_ms,
-        normal_mapped_ms,
-        ratio: normal_mapped_ms / plain_ms,
-    })
+    pub inspector: Vec<frame_times::InspectorBench>,
 }
 
 /// The machine, so numbers are compared only with numbers from the same one.
@@ -228,8 +72,9 @@ pub struct Row {
     pub mesh: String,
     /// Triangles.
     pub triangles: usize,
-    /// Method, by its name (Lengyel's weighting included).
-    pub method: TangentMethod,
+    /// Generator, by its name: one of our methods (Lengyel's weighting included),
+    /// `mikktspace-corners`, or a peer (`mikktspace-c`, `meshopt-compatible`, `meshopt`).
+    pub method: Generator,
     /// `f32` or `f64`.
     pub precision: String,
     /// Rayon threads.
@@ -241,12 +86,13 @@ pub struct Row {
     /// Million triangles per second at the median.
     pub mtri_per_s: f64,
     /// Peak bytes allocated during one call above what was live before it (the result
-    /// included).
-    pub peak_extra_bytes: usize,
+    /// included); meshoptimizer's allocations are routed through the same counter. Null
+    /// for the C MikkTSpace, whose `malloc` calls the counting allocator cannot see.
+    pub peak_extra_bytes: Option<usize>,
     /// Size of the output tangent buffer (one `Vec4` per original vertex), for the memory
     /// target.
     pub output_tangent_bytes: usize,
-    /// Against the reference (null for the reference itself).
+    /// Against the C MikkTSpace (null for the reference itself).
     pub vs_reference: Option<VsReference>,
     /// Against the analytic frame (null where the mesh is not analytic).
     pub vs_analytic: Option<VsAnalytic>,
@@ -255,71 +101,10 @@ pub struct Row {
     pub shading_deg_p99: Option<f32>,
     /// For rows with threads > 1: whether the output equals the one-thread output bit for bit.
     pub bitwise_equal_to_one_thread: Option<bool>,
-}
-
-#[derive(Clone, Copy)]
-struct Variant {
-    method: TangentMethod,
-    precision: Precision,
-    threads: usize,
-}
-
-fn variants() -> Vec<Variant> {
-    let mut v = Vec::new();
-    let one = |method, precision, threads| Variant {
-        method,
-        precision,
-        threads,
-    };
-    for p in [Precision::F32, Precision::F64] {
-        v.push(one(TangentMethod::Seed, p, 1));
-        for w in [
-            FaceWeighting::Uniform,
-            FaceWeighting::Area,
-            FaceWeighting::Angle,
-        ] {
-            v.push(one(TangentMethod::Lengyel(w), p, 1));
-        }
-    }
-    v.push(one(TangentMethod::MikkTSpace, Precision::F32, 1));
-    v.push(one(TangentMethod::MikkTSpace, Precision::F32, 2));
-    v.push(one(TangentMethod::MikkTSpaceReference, Precision::F32, 1));
-    v.push(one(TangentMethod::Basis, Precision::F32, 1));
-    v
-}
-
-fn pool(threads: usize) -> Result<rayon::ThreadPool> {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .context("thread pool")
-}
-
-fn generate(mesh: &BenchMesh, v: Variant) -> Result<TangentFrames> {
-    let options = TangentOptions {
-        method: v.method,
-        uv_set: 0,
-        precision: v.precision,
-    };
-    tbn_core::generate(&mesh.primitive, &options).map_err(Into::into)
-}
-
-fn measure(mesh: &BenchMesh, v: Variant, runs: usize) -> Result<(f64, usize, TangentFrames)> {
-    let pool = pool(v.threads)?;
-    pool.install(|| -> Result<_> {
-        // Warm-up, and the memory measurement.
-        let (f, peak) = alloc::peak_extra(|| generate(mesh, v));
-        let mut frames = f?;
-        let mut times = Vec::with_capacity(runs);
-        for _ in 0..runs {
-            drop(frames);
-            let t = Instant::now();
-            frames = generate(mesh, v)?;
-            times.push(t.elapsed().as_secs_f64() * 1e3);
-        }
-        times.sort_by(f64::total_cmp);
-        Ok((times[times.len() / 2], peak, frames))
-    })
+    /// For seed and Lengyel: the memory-bandwidth floor of this mesh, ms (the bytes every
+    /// per-vertex method must touch ÷ the measured copy bandwidth; see `bandwidth.rs`).
+    #[serde(default)]
+    pub bandwidth_floor_ms: Option<f64>,
 }
 
 fn machine() -> Machine {
@@ -370,92 +155,81 @@ fn bench_meshes(quick: bool) -> (Vec<BenchMesh>, usize) {
     (meshes, main_size)
 }
 
+/// Whether a variant runs on a mesh of `tris` triangles: above twice the main size only
+/// the scaling rows (our MikkTSpace, the peers' MikkTSpace and the seed), to keep the
+/// full run short.
+fn runs_at(v: Variant, tris: usize, main_size: usize) -> bool {
+    tris <= main_size * 2
+        || (v.precision == Precision::F32
+            && matches!(
+                v.generator,
+                Generator::Ours(TangentMethod::MikkTSpace | TangentMethod::Seed)
+                    | Generator::Peer(peers::Peer::MikkTSpaceC | peers::Peer::MeshoptCompatible)
+            ))
+}
+
 fn run(quick: bool) -> Result<Results> {
     let (meshes, main_size) = bench_meshes(quick);
+    let bandwidth = bandwidth::copy_bandwidth();
+    eprintln!(
+        "bench: copy bandwidth {:.2} GB/s (one thread, read + write)",
+        bandwidth / 1e9
+    );
     let mut rows = Vec::new();
     for mesh in &meshes {
         let tris = mesh.primitive.triangle_count();
         // At least five timed runs; nine where they are cheap.
         let runs = if tris >= 200_000 { 5 } else { 9 };
-        let reference = generate(
+        let reference = generator::generate(
             mesh,
             Variant {
-                method: TangentMethod::MikkTSpaceReference,
+                generator: Generator::REFERENCE,
                 precision: Precision::F32,
                 threads: 1,
             },
         )?;
-        let mut one_thread_mikk: Option<TangentFrames> = None;
-        for v in variants() {
-            // Sizes between the main one and the largest only time our MikkTSpace, the
-            // reference and the seed (the scaling rows), to keep the full run short.
-            let scaling_only = tris > main_size * 2;
-            if scaling_only
-                && (v.precision == Precision::F64
-                    || !matches!(
-                        v.method,
-                        TangentMethod::MikkTSpace
-                            | TangentMethod::MikkTSpaceReference
-                            | TangentMethod::Seed
-                    ))
-            {
+        let mut one_thread_mikk: Option<Output> = None;
+        for v in generator::variants() {
+            if !runs_at(v, tris, main_size) {
                 continue;
             }
-            let (median_ms, peak, f) = measure(mesh, v, runs)?;
-            let bitwise = if v.method == TangentMethod::MikkTSpace {
-                match &one_thread_mikk {
-                    None => {
-                        one_thread_mikk = Some(f.clone());
-                        None
-                    }
-                    Some(one) => Some(one.tangents == f.tangents && one.indices == f.indices),
-                }
-            } else {
-                None
+            let (timing, out) = generator::measure(mesh, v, runs)?;
+            let is_mikk = v.generator == Generator::Ours(TangentMethod::MikkTSpace);
+            let bitwise = match (&one_thread_mikk, is_mikk) {
+                (Some(one), true) => Some(one.bitwise_eq(&out)),
+                _ => None,
             };
-            let timing = Timing {
-                runs,
-                median_ms,
-                peak,
-            };
-            let row = row(mesh, v, timing, &f, &reference, bitwise);
-            eprintln!(
-                "{:<17} {:>8} {:<22} {:<4} {}t {:>10.2} ms {:>8.2} Mtri/s  peak {:>7.1} MB",
-                row.mesh,
-                row.triangles,
-                v.method.to_string(),
-                row.precision,
-                row.threads,
-                row.median_ms,
-                row.mtri_per_s,
-                row.peak_extra_bytes as f64 / 1e6
-            );
+            let mut row = row(mesh, v, &timing, &out, &reference, bitwise);
+            if matches!(
+                v.generator,
+                Generator::Ours(TangentMethod::Seed | TangentMethod::Lengyel(_))
+            ) {
+                row.bandwidth_floor_ms = Some(bandwidth::floor_ms(&mesh.primitive, bandwidth));
+            }
+            log_row(&row);
             rows.push(row);
+            if is_mikk && one_thread_mikk.is_none() {
+                one_thread_mikk = Some(out);
+            }
         }
     }
     Ok(Results {
         machine: machine(),
         quick,
         results: rows,
-        render: render_bench(),
-        inspector: inspector_bench(),
+        copy_bandwidth_bytes_per_s: Some(bandwidth),
+        render: frame_times::render_bench(),
+        inspector: frame_times::inspector_bench(),
     })
-}
-
-/// How one variant ran.
-struct Timing {
-    runs: usize,
-    median_ms: f64,
-    peak: usize,
 }
 
 /// A measurement's row: its timing and the accuracy of its frames `f`.
 fn row(
     mesh: &BenchMesh,
     v: Variant,
-    timing: Timing,
-    f: &TangentFrames,
-    reference: &TangentFrames,
+    timing: &Timing,
+    f: &Output,
+    reference: &Output,
     bitwise: Option<bool>,
 ) -> Row {
     let tris = mesh.primitive.triangle_count();
@@ -476,11 +250,13 @@ fn row(
             |c| Some(reference.corner(c)),
         ),
     };
-    let is_reference = v.method == TangentMethod::MikkTSpaceReference;
+    let is_reference = v.generator == Generator::REFERENCE;
+    // The C MikkTSpace allocates with malloc, which the counting allocator cannot see.
+    let peak_counted = v.generator != Generator::Peer(peers::Peer::MikkTSpaceC);
     Row {
         mesh: mesh.name.into(),
         triangles: tris,
-        method: v.method,
+        method: v.generator,
         precision: match v.precision {
             Precision::F32 => "f32".into(),
             Precision::F64 => "f64".into(),
@@ -489,13 +265,35 @@ fn row(
         runs: timing.runs,
         median_ms: timing.median_ms,
         mtri_per_s: tris as f64 / timing.median_ms / 1e3,
-        peak_extra_bytes: timing.peak,
+        peak_extra_bytes: peak_counted.then_some(timing.peak),
         output_tangent_bytes: mesh.primitive.vertex_count() * 16,
         vs_reference: (!is_reference).then(|| metrics::vs_reference(f, reference)),
         vs_analytic,
         shading_deg_p99: Some(shading),
         bitwise_equal_to_one_thread: bitwise,
+        bandwidth_floor_ms: None,
     }
+}
+
+fn log_row(row: &Row) {
+    let floor = row.bandwidth_floor_ms.map_or(String::new(), |f| {
+        format!("  floor {f:.2} ms ({:.1}× floor)", row.median_ms / f)
+    });
+    eprintln!(
+        "{:<17} {:>8} {:<22} {:<4} {}t {:>10.2} ms {:>8.2} Mtri/s  peak {}{floor}",
+        row.mesh,
+        row.triangles,
+        row.method.name(),
+        row.precision,
+        row.threads,
+        row.median_ms,
+        row.mtri_per_s,
+        row.peak_extra_bytes
+            .map_or("not counted".into(), |b| format!(
+                "{:>7.1} MB",
+                b as f64 / 1e6
+            ))
+    );
 }
 
 fn repo_root() -> PathBuf {
@@ -532,6 +330,60 @@ fn write_readme(results: &Results, check: bool) -> Result<()> {
     Ok(())
 }
 
+/// `profile GENERATOR [MESH] [TRIANGLES] [RUNS] [THREADS]`: runs one generator on one
+/// mesh (`torus`, `torus-mirrored`, `sphere` or `toycar`; default the 1M-triangle torus)
+/// `RUNS` times, for `perf record` or `valgrind --tool=callgrind`, and prints its timing
+/// and its agreement with the C MikkTSpace.
+fn profile(args: &[String]) -> Result<()> {
+    let name = args.first().context("profile needs a generator name")?;
+    let generator =
+        Generator::from_name(name).with_context(|| format!("unknown generator {name}"))?;
+    let arg = |i: usize, default: usize| -> Result<usize> {
+        args.get(i).map_or(Ok(default), |a| {
+            a.parse().with_context(|| format!("not a number: {a}"))
+        })
+    };
+    let mesh_name = args.get(1).map_or("torus", String::as_str);
+    let tris = arg(2, 1_000_000)?;
+    let runs = arg(3, 5)?;
+    let threads = arg(4, 1)?;
+    let mesh = match mesh_name {
+        "torus" => meshes::torus(tris, false),
+        "torus-mirrored" => meshes::torus(tris, true),
+        "sphere" => meshes::sphere(tris),
+        "toycar" => meshes::toycar().context("ToyCar not found (set TBN_ASSETS)")?,
+        other => bail!("unknown mesh {other}"),
+    };
+    let v = Variant {
+        generator,
+        precision: Precision::F32,
+        threads,
+    };
+    let (timing, out) = generator::measure(&mesh, v, runs)?;
+    let reference = generator::generate(
+        &mesh,
+        Variant {
+            generator: Generator::REFERENCE,
+            ..v
+        },
+    )?;
+    let vs = metrics::vs_reference(&out, &reference);
+    let tris = mesh.primitive.triangle_count();
+    eprintln!(
+        "{} on {} ({tris} triangles, {threads} threads): median {:.2} ms of {runs}, {:.2} Mtri/s, \
+         peak extra {:.1} MB ({:.2}× output); vs C: max {:.2e}°, w mismatch {:.4} %",
+        generator.name(),
+        mesh.name,
+        timing.median_ms,
+        tris as f64 / timing.median_ms / 1e3,
+        timing.peak as f64 / 1e6,
+        timing.peak as f64 / (mesh.primitive.vertex_count() * 16) as f64,
+        vs.angle_deg_max,
+        100.0 * vs.w_mismatch_fraction
+    );
+    Ok(())
+}
+
 fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let has = |f: &str| args.iter().any(|a| a == f);
@@ -553,6 +405,7 @@ fn main() -> Result<()> {
             eprint!("{}", report::table(&results));
             Ok(())
         }
+        Some("profile") => profile(&args[1..]),
         Some("readme") => {
             let path = results_path();
             let json = std::fs::read_to_string(&path)
@@ -562,7 +415,10 @@ fn main() -> Result<()> {
             write_readme(&results, has("--check"))
         }
         _ => {
-            eprintln!("usage: tbn-bench run [--quick] [--json PATH] [--readme] | readme [--check]");
+            eprintln!(
+                "usage: tbn-bench run [--quick] [--json PATH] [--readme] | readme [--check] \
+                 | profile GENERATOR [MESH] [TRIANGLES] [RUNS] [THREADS]"
+            );
             bail!("unknown command")
         }
     }

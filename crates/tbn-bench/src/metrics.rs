@@ -3,10 +3,11 @@
 
 use glam::{Vec3, Vec4};
 use serde::{Deserialize, Serialize};
-use tbn_core::TangentFrames;
 use tbn_core::diagnostics::angle_deg;
 
-/// Against `bevy_mikktspace` (the C reference), per corner.
+use crate::generator::Output;
+
+/// Against the C MikkTSpace (mmikk/MikkTSpace through `mikktspace-sys`), per corner.
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
 pub struct VsReference {
     /// 99th percentile of the T angle, degrees.
@@ -37,8 +38,8 @@ fn percentile(values: &mut [f32], q: f64) -> f32 {
 }
 
 /// Per-corner comparison with the reference result.
-pub fn vs_reference(f: &TangentFrames, reference: &TangentFrames) -> VsReference {
-    let n = f.indices.len();
+pub fn vs_reference(f: &Output, reference: &Output) -> VsReference {
+    let n = f.len();
     let mut angles = Vec::with_capacity(n);
     let mut w = 0usize;
     for c in 0..n {
@@ -55,7 +56,7 @@ pub fn vs_reference(f: &TangentFrames, reference: &TangentFrames) -> VsReference
 }
 
 /// Per-corner comparison with exact frames (`exact[v]`, `None` where undefined).
-pub fn vs_analytic(f: &TangentFrames, indices: &[u32], exact: &[Option<Vec4>]) -> VsAnalytic {
+pub fn vs_analytic(f: &Output, indices: &[u32], exact: &[Option<Vec4>]) -> VsAnalytic {
     let mut angles = Vec::with_capacity(indices.len());
     for (c, &v) in indices.iter().enumerate() {
         if let Some(e) = exact[v as usize] {

@@ -4,6 +4,9 @@
 use std::fmt::Write;
 use tbn_core::TangentMethod;
 
+use crate::generator::Generator;
+use crate::peers::Peer;
+
 use anyhow::{Result, bail};
 
 use crate::{Results, Row};
@@ -34,9 +37,7 @@ fn label(row: &Row) -> String {
 fn reference_ms(r: &Results, mesh: &str, tris: usize) -> Option<f64> {
     r.results
         .iter()
-        .find(|x| {
-            x.mesh == mesh && x.triangles == tris && x.method == TangentMethod::MikkTSpaceReference
-        })
+        .find(|x| x.mesh == mesh && x.triangles == tris && x.method == Generator::REFERENCE)
         .map(|x| x.median_ms)
 }
 
@@ -71,6 +72,7 @@ pub fn table(r: &Results) -> String {
         r.machine.date
     );
     main_table(r, &mut s);
+    targets(r, &mut s);
     scaling_table(r, &mut s);
     other_meshes_table(r, &mut s);
     frame_times(r, &mut s);
@@ -85,15 +87,17 @@ fn main_table(r: &Results, s: &mut String) {
         let _ = writeln!(
             s,
             "**{mesh}, {tris} triangles** (a torus whose u is mirrored on half of it). Angles in degrees; \
-             *analytic* is the exact frame (mirror seams excluded), *reference* is bevy_mikktspace, \
+             *analytic* is the exact frame (mirror seams excluded), *reference* is the C MikkTSpace \
+             (mmikk/MikkTSpace through `mikktspace-sys`; mikktspace-reference is bevy_mikktspace, \
+             its Rust port), meshopt rows are meshoptimizer 1.3's `generate_tangents`, \
              *shading* is the p99 angle between the perturbed normals two frames give for nine fixed \
              tangent-space normals (vs the exact frame).\n"
         );
         let _ = writeln!(
             s,
-            "| method | ms | Mtri/s | × reference | analytic p99 / max | reference w mismatch / max | shading p99 | peak extra memory |"
+            "| method | ms | Mtri/s | × reference | analytic p99 / max | reference w mismatch / max | shading p99 | peak extra memory | × memory floor |"
         );
-        let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|---:|");
+        let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|---:|---:|");
         for row in r
             .results
             .iter()
@@ -116,7 +120,7 @@ fn main_table(r: &Results, s: &mut String) {
             });
             let _ = writeln!(
                 s,
-                "| {} | {:.1} | {:.2} | {} | {} | {} | {} | {:.1} MB ({:.1}× output) |",
+                "| {} | {:.1} | {:.2} | {} | {} | {} | {} | {} | {} |",
                 label(row),
                 row.median_ms,
                 row.mtri_per_s,
@@ -124,12 +128,82 @@ fn main_table(r: &Results, s: &mut String) {
                 analytic,
                 reference,
                 deg(row.shading_deg_p99),
-                row.peak_extra_bytes as f64 / 1e6,
-                row.peak_extra_bytes as f64 / row.output_tangent_bytes.max(1) as f64
+                memory(row),
+                row.bandwidth_floor_ms
+                    .map_or("–".into(), |f| format!("{:.1}×", row.median_ms / f)),
             );
         }
         let _ = writeln!(s, "\n![speed vs error](docs/speed-vs-error.svg)\n");
     }
+}
+
+/// The speed targets, as ratios from this run, on the 1M-triangle torus and ToyCar.
+fn targets(r: &Results, s: &mut String) {
+    let big = r
+        .results
+        .iter()
+        .filter(|x| x.mesh == "torus")
+        .map(|x| x.triangles)
+        .filter(|&t| t <= 1_500_000)
+        .max();
+    let toycar = r
+        .results
+        .iter()
+        .find(|x| x.mesh == "toycar")
+        .map(|x| x.triangles);
+    let meshes: Vec<(&str, usize)> = [("torus", big), ("toycar", toycar)]
+        .into_iter()
+        .filter_map(|(m, t)| t.map(|t| (m, t)))
+        .collect();
+    if meshes.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        s,
+        "**Ratios** (one run, same data; speed ratios are ms of the second ÷ ms of the first):\n"
+    );
+    let _ = writeln!(
+        s,
+        "| mesh | mikktspace ÷ meshopt-compatible, 1 thread | mikktspace 2t ÷ 1t | mikktspace peak ÷ output | lengyel-angle ÷ mikktspace | seed Mtri/s | seed × memory floor |"
+    );
+    let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|");
+    for (mesh, tris) in meshes {
+        let get = |l: &str| find(r, mesh, tris, l);
+        let speed = |a: Option<&Row>, b: Option<&Row>| match (a, b) {
+            (Some(a), Some(b)) => format!("{:.2}×", b.median_ms / a.median_ms),
+            _ => "–".into(),
+        };
+        let mikk = get("mikktspace");
+        let seed = get("seed");
+        let _ = writeln!(
+            s,
+            "| {mesh} {tris} | {} | {} | {} | {} | {} | {} |",
+            speed(mikk, get("meshopt-compatible")),
+            speed(get("mikktspace 2t"), mikk),
+            mikk.and_then(|m| m.peak_extra_bytes.map(|b| (b, m.output_tangent_bytes)))
+                .map_or("–".into(), |(b, o)| format!(
+                    "{:.1}×",
+                    b as f64 / o.max(1) as f64
+                )),
+            speed(get("lengyel-angle"), mikk),
+            seed.map_or("–".into(), |x| format!("{:.1}", x.mtri_per_s)),
+            seed.and_then(|x| x.bandwidth_floor_ms.map(|f| x.median_ms / f))
+                .map_or("–".into(), |f| format!("{f:.1}×")),
+        );
+    }
+    let _ = writeln!(s);
+}
+
+/// Peak extra memory, in MB and as a multiple of the output tangent buffer.
+fn memory(row: &Row) -> String {
+    row.peak_extra_bytes
+        .map_or("not counted (C malloc)".into(), |b| {
+            format!(
+                "{:.1} MB ({:.1}× output)",
+                b as f64 / 1e6,
+                b as f64 / row.output_tangent_bytes.max(1) as f64
+            )
+        })
 }
 
 /// ns per triangle on the torus at every size.
@@ -155,7 +229,8 @@ fn scaling_table(r: &Results, s: &mut String) {
             "seed",
             "mikktspace",
             "mikktspace 2t",
-            "mikktspace-reference",
+            "meshopt-compatible",
+            "mikktspace-c",
         ] {
             let _ = write!(s, "| {l} |");
             for &t in &sizes {
@@ -170,15 +245,15 @@ fn scaling_table(r: &Results, s: &mut String) {
     }
 }
 
-/// Our MikkTSpace against the reference on every other mesh.
+/// Our MikkTSpace against meshoptimizer's compatible mode and the C reference on every
+/// mesh, one thread each.
 fn other_meshes_table(r: &Results, s: &mut String) {
-    // Other meshes: our MikkTSpace against the reference.
-    let _ = writeln!(s, "**Other meshes** (one thread):\n");
+    let _ = writeln!(s, "**Every mesh** (one thread):\n");
     let _ = writeln!(
         s,
-        "| mesh | triangles | mikktspace ms | reference ms | × | w mismatch | max angle | seed ms |"
+        "| mesh | triangles | mikktspace ms | meshopt-compatible ms | × meshopt | C reference ms | × C | w mismatch | max angle | meshopt max angle | seed ms |"
     );
-    let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|---:|");
+    let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     let mut seen = Vec::new();
     for row in r.results.iter().filter(|x| label(x) == "mikktspace") {
         if seen.contains(&(row.mesh.clone(), row.triangles)) {
@@ -186,22 +261,31 @@ fn other_meshes_table(r: &Results, s: &mut String) {
         }
         seen.push((row.mesh.clone(), row.triangles));
         let refms = reference_ms(r, &row.mesh, row.triangles);
-        let seed = find(r, &row.mesh, row.triangles, "seed")
-            .map_or("–".into(), |x| format!("{:.1}", x.median_ms));
+        let ms = |l: &str| find(r, &row.mesh, row.triangles, l).map(|x| x.median_ms);
+        let fmt_ms = |m: Option<f64>| m.map_or("–".into(), |m| format!("{m:.1}"));
+        let ratio =
+            |m: Option<f64>| m.map_or("–".into(), |m| format!("{:.2}×", m / row.median_ms));
+        let meshopt = find(r, &row.mesh, row.triangles, "meshopt-compatible");
         let v = row.vs_reference;
         let _ = writeln!(
             s,
-            "| {} | {} | {:.1} | {} | {} | {} | {} | {seed} |",
+            "| {} | {} | {:.1} | {} | {} | {} | {} | {} | {} | {} | {} |",
             row.mesh,
             row.triangles,
             row.median_ms,
-            refms.map_or("–".into(), |m| format!("{m:.1}")),
-            refms.map_or("–".into(), |m| format!("{:.1}×", m / row.median_ms)),
+            fmt_ms(meshopt.map(|x| x.median_ms)),
+            ratio(meshopt.map(|x| x.median_ms)),
+            fmt_ms(refms),
+            ratio(refms),
             v.map_or("–".into(), |v| format!(
                 "{:.2} %",
                 100.0 * v.w_mismatch_fraction
             )),
             deg(v.map(|v| v.angle_deg_max)),
+            deg(meshopt
+                .and_then(|x| x.vs_reference)
+                .map(|v| v.angle_deg_max)),
+            fmt_ms(ms("seed")),
         );
     }
 }
@@ -245,14 +329,16 @@ pub fn splice_readme(readme: &str, section: &str) -> Result<String> {
     }
 }
 
-/// A method's colour in the plot.
-fn colour(method: TangentMethod) -> &'static str {
-    match method {
-        TangentMethod::Seed => "#d62728",
-        TangentMethod::Lengyel(_) => "#ff7f0e",
-        TangentMethod::MikkTSpace => "#2ca02c",
-        TangentMethod::MikkTSpaceReference => "#1f77b4",
-        TangentMethod::Basis => "#7f7f7f",
+/// A generator's colour in the plot.
+fn colour(generator: Generator) -> &'static str {
+    match generator {
+        Generator::Ours(TangentMethod::Seed) => "#d62728",
+        Generator::Ours(TangentMethod::Lengyel(_)) => "#ff7f0e",
+        Generator::Ours(TangentMethod::MikkTSpace) | Generator::MikkTSpaceCorners => "#2ca02c",
+        Generator::Ours(TangentMethod::MikkTSpaceReference) => "#1f77b4",
+        Generator::Ours(TangentMethod::Basis) => "#7f7f7f",
+        Generator::Peer(Peer::MikkTSpaceC) => "#17becf",
+        Generator::Peer(Peer::MeshoptCompatible | Peer::Meshopt) => "#9467bd",
     }
 }
 

@@ -43,8 +43,8 @@ pub use mesh::{
     UvConvention, WrapMode,
 };
 pub use tangents::{
-    FaceWeighting, Precision, TangentFrames, TangentMethod, TangentOptions, TangentReport,
-    UnknownMethod, generate, generate_view,
+    CornerTangents, FaceWeighting, Precision, TangentFrames, TangentMethod, TangentOptions,
+    TangentReport, UnknownMethod, generate, generate_corners, generate_view,
 };
 
 /// The README's examples, compiled and run as doctests.

@@ -72,3 +72,35 @@ fn output_is_bitwise_identical_for_any_thread_count() {
         assert_eq!(one.indices, many.indices, "{n} threads");
     }
 }
+
+/// `generate_corners` gives every corner the frame `generate` gives it, bit for bit, on
+/// clean and adversarial meshes (degenerate, zero-UV-area and non-finite triangles), and
+/// the same report (but for unreferenced vertices, which have no corner).
+#[test]
+fn per_corner_output_equals_the_split_output() {
+    let mut rng = Rng::new(3);
+    let mut meshes: Vec<(String, tbn_core::Primitive)> = (0..600)
+        .map(|i| (format!("mesh {i}"), random_mesh(&mut rng, i % 2 == 1)))
+        .collect();
+    meshes.push((
+        "mirrored torus".into(),
+        analytic::torus(48, 24, 1.0, 0.3, true).primitive,
+    ));
+    for (what, p) in &meshes {
+        let frames = run(p, TangentMethod::MikkTSpace);
+        let corners = tbn_core::generate_corners(p.view(0)).expect("valid mesh");
+        assert_eq!(corners.tangents.len(), p.indices.len(), "{what}");
+        for (c, t) in corners.tangents.iter().enumerate() {
+            let bits = |v: glam::Vec4| v.to_array().map(f32::to_bits);
+            assert_eq!(bits(*t), bits(frames.corner(c)), "{what}: corner {c}");
+        }
+        let mut expected = frames.report.clone();
+        expected.unreferenced_vertices = 0;
+        assert_eq!(corners.report, expected, "{what}");
+    }
+    // A mesh without its UVs is refused, as generate_view refuses it.
+    let p = &meshes[0].1;
+    let mut view = p.view(0);
+    view.uvs = &[];
+    assert!(tbn_core::generate_corners(view).is_err());
+}

@@ -66,6 +66,35 @@ pub(crate) fn frames_per_vertex(
     }
 }
 
+/// A corner's frame as the result keeps it: the method's frame [`cleaned`], or the basis
+/// frame of the vertex normal `n` (counted in the report) where there is none.
+#[inline]
+fn corner_frame(frame: Option<Vec4>, n: glam::Vec3, report: &mut TangentReport) -> Vec4 {
+    match frame.and_then(cleaned) {
+        Some(f) => f,
+        None => {
+            report.fallback_corners += 1;
+            basis::frame_from_normal(n)
+        }
+    }
+}
+
+/// One frame per corner (`frame_of(c)` for corner `c`), each as [`frames_from`] would
+/// write it, without splitting: the per-corner entry points.
+pub(crate) fn corners_from(
+    input: &Prepared<'_>,
+    frame_of: impl Fn(usize) -> Option<Vec4>,
+    report: &mut TangentReport,
+) -> Vec<Vec4> {
+    report.position_scale_exponent = input.position_scale_exponent;
+    input
+        .indices
+        .iter()
+        .enumerate()
+        .map(|(c, &v)| corner_frame(frame_of(c), input.normals[v as usize], report))
+        .collect()
+}
+
 /// Builds [`TangentFrames`] from one frame per corner (`frame_of(c)` for corner `c`, `None`
 /// where the method has none), splitting vertices whose corners disagree (bitwise) and
 /// replacing any missing, non-finite or zero frame by the basis fallback.
@@ -88,13 +117,7 @@ pub(crate) fn frames_from(
 
     for (c, &v) in input.indices.iter().enumerate() {
         let v = v as usize;
-        let frame = match frame_of(c).and_then(cleaned) {
-            Some(f) => f,
-            None => {
-                report.fallback_corners += 1;
-                basis::frame_from_normal(input.normals[v])
-            }
-        };
+        let frame = corner_frame(frame_of(c), input.normals[v], &mut report);
         if !assigned[v] {
             assigned[v] = true;
             tangents[v] = frame;

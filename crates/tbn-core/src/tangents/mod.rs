@@ -23,7 +23,7 @@ mod vector;
 
 use glam::{Vec2, Vec3, Vec4};
 
-pub(crate) use assemble::{frames_from, frames_per_vertex};
+pub(crate) use assemble::{corners_from, frames_from, frames_per_vertex};
 
 use crate::error::{MeshError, TangentError};
 use crate::mesh::{MeshView, Primitive};
@@ -499,6 +499,52 @@ pub fn generate_view(
             Ok(basis::generate(&input))
         }
     }
+}
+
+/// [`TangentMethod::MikkTSpace`]'s frames, one per corner: what [`generate_corners`]
+/// returns.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CornerTangents {
+    /// The frame of corner `k` of triangle `t` at `3·t + k`, in glTF's convention
+    /// (bitangent = cross(N, T.xyz)·w, w = ±1).
+    pub tangents: Vec<Vec4>,
+    /// As [`TangentFrames::report`], but `unreferenced_vertices` is 0: there is no
+    /// per-vertex output to give them a frame.
+    pub report: TangentReport,
+}
+
+/// Our MikkTSpace with one frame per corner and no split bookkeeping, for callers who
+/// re-index their vertices themselves (as with meshoptimizer's `generate_tangents`).
+///
+/// Needs what [`generate_view`] needs. Corner `c`'s frame is bit for bit the one
+/// [`generate_view`] gives it (`frames.corner(c)`), fallbacks included.
+///
+/// ```
+/// # use glam::{Vec2, Vec3};
+/// use tbn_core::{MeshView, UvConvention};
+/// # let positions = [Vec3::ZERO, Vec3::X, Vec3::Y];
+/// # let normals = [Vec3::Z; 3];
+/// # let uvs = [Vec2::new(0.0, 1.0), Vec2::new(1.0, 1.0), Vec2::ZERO];
+/// # let indices = [0, 1, 2];
+/// let mesh = MeshView { positions: &positions, normals: &normals, uvs: &uvs, indices: &indices, uv_convention: UvConvention::TopLeft };
+/// let corners = tbn_core::generate_corners(mesh)?.tangents;
+/// assert_eq!(corners.len(), indices.len());
+/// # assert_eq!(corners[0], glam::Vec4::new(1.0, 0.0, 0.0, 1.0));
+/// # Ok::<(), tbn_core::TangentError>(())
+/// ```
+///
+/// # Errors
+/// As [`generate_view`].
+pub fn generate_corners(mesh: MeshView<'_>) -> Result<CornerTangents, TangentError> {
+    if mesh.uvs.len() != mesh.positions.len() {
+        return Err(TangentError::MissingUvSet {
+            set: 0,
+            available: usize::from(!mesh.uvs.is_empty()),
+        });
+    }
+    let input = Prepared::new(mesh, TangentMethod::MikkTSpace, true)?;
+    let (tangents, report) = mikktspace::generate_corners(&input);
+    Ok(CornerTangents { tangents, report })
 }
 
 #[cfg(test)]

@@ -4,7 +4,7 @@
 
 use glam::{Vec3, Vec4};
 
-use super::evaluate::{Geometry, Member, evaluate_group};
+use super::evaluate::{Geometry, Member, Sink, evaluate_group};
 use super::{NONE, Triangle};
 
 /// Step 3 over all edges: each corner slot's neighbour triangle across its edge (edge k
@@ -165,7 +165,8 @@ fn evaluate_groups(groups: &Groups, geometry: &Geometry<'_>) -> Vec<Vec4> {
             w,
             geometry,
             scratch,
-            out,
+            false,
+            Sink::PerMember(out),
         );
     };
     #[cfg(feature = "parallel")]
@@ -196,6 +197,9 @@ fn evaluate_groups(groups: &Groups, geometry: &Geometry<'_>) -> Vec<Vec4> {
 /// own range of the per-vertex corner list. Without group-with-any triangles the
 /// reference's groups do not depend on the order they are found in, so the result is the
 /// same. Returns what [`groups_in_triangle_order`] returns.
+///
+/// Fans of at most `small_fan` corners (capped at [`SMALL_FAN`]) take [`small_fan`]'s
+/// path; the tests pass 0 to prove both paths give the same bits.
 pub(super) fn groups_per_fan(
     start: &[u32],
     mut corner_of: Vec<u32>,
@@ -203,6 +207,7 @@ pub(super) fn groups_per_fan(
     tris: &[Triangle],
     positions: &[Vec3],
     normals: &[Vec3],
+    small_fan: usize,
 ) -> (Vec<u32>, Vec<Vec4>) {
     let vcount = start.len() - 1;
     let geometry = Geometry {
@@ -211,32 +216,43 @@ pub(super) fn groups_per_fan(
         positions,
         normals,
     };
-    let mut frames = vec![Vec4::ZERO; corner_of.len()];
-    // Blocks of vertices with contiguous ranges of the corner list, for the parallel split.
+    // Per position of the corner list: the block-local index of its frame.
+    let mut ids = vec![NONE; corner_of.len()];
+    // Blocks of vertices with contiguous ranges of the corner list, for the parallel split;
+    // each interns its frames in its own list.
     const BLOCK: usize = 2048;
-    let mut blocks: Vec<(usize, &mut [u32], &mut [Vec4])> = Vec::new();
-    let (mut slots_rest, mut frames_rest) = (corner_of.as_mut_slice(), frames.as_mut_slice());
+    let mut blocks: Vec<Block<'_>> = Vec::new();
+    let (mut slots_rest, mut ids_rest) = (corner_of.as_mut_slice(), ids.as_mut_slice());
     for v0 in (0..vcount).step_by(BLOCK) {
         let v1 = (v0 + BLOCK).min(vcount);
         let len = (start[v1] - start[v0]) as usize;
         let (a, b) = std::mem::take(&mut slots_rest).split_at_mut(len);
-        let (c, d) = std::mem::take(&mut frames_rest).split_at_mut(len);
-        blocks.push((v0, a, c));
+        let (c, d) = std::mem::take(&mut ids_rest).split_at_mut(len);
+        blocks.push(Block {
+            v0,
+            slots: a,
+            ids: c,
+            frames: Vec::new(),
+        });
         slots_rest = b;
-        frames_rest = d;
+        ids_rest = d;
     }
-    let run = |scratch: &mut FanScratch,
-               (v0, slots, out): &mut (usize, &mut [u32], &mut [Vec4])| {
-        let v1 = (*v0 + BLOCK).min(vcount);
-        let base = start[*v0] as usize;
-        for v in *v0..v1 {
+    let run = |scratch: &mut FanScratch, block: &mut Block<'_>| {
+        let v1 = (block.v0 + BLOCK).min(vcount);
+        let base = start[block.v0] as usize;
+        for v in block.v0..v1 {
             let range = start[v] as usize - base..start[v + 1] as usize - base;
+            let sink = Sink::Interned {
+                ids: &mut block.ids[range.clone()],
+                frames: &mut block.frames,
+            };
             fan(
                 v as u32,
-                &mut slots[range.clone()],
-                &mut out[range],
+                &mut block.slots[range],
+                sink,
                 &geometry,
                 scratch,
+                small_fan,
             );
         }
     };
@@ -252,12 +268,26 @@ pub(super) fn groups_per_fan(
         let mut scratch = FanScratch::default();
         blocks.iter_mut().for_each(|b| run(&mut scratch, b));
     }
-    drop(blocks);
+    // One frame list, and every slot's index into it.
     let mut member_of = vec![NONE; 3 * tri_w.len()];
-    for (position, &slot) in corner_of.iter().enumerate() {
-        member_of[slot as usize] = position as u32;
+    let mut frames = Vec::with_capacity(blocks.iter().map(|b| b.frames.len()).sum());
+    for block in &blocks {
+        let offset = frames.len() as u32;
+        for (&slot, &id) in block.slots.iter().zip(block.ids.iter()) {
+            member_of[slot as usize] = offset + id;
+        }
+        frames.extend_from_slice(&block.frames);
     }
     (member_of, frames)
+}
+
+/// A range of vertices of [`groups_per_fan`]: their corner slots (reordered group by group
+/// by [`fan`]), each slot's block-local frame index, and the block's frames.
+struct Block<'a> {
+    v0: usize,
+    slots: &'a mut [u32],
+    ids: &'a mut [u32],
+    frames: Vec<Vec4>,
 }
 
 /// Reusable buffers of [`fan`].
@@ -280,14 +310,20 @@ pub(super) struct FanScratch {
 pub(super) fn fan(
     v: u32,
     slots: &mut [u32],
-    out: &mut [Vec4],
+    out: Sink<'_>,
     geo: &Geometry<'_>,
     s: &mut FanScratch,
+    small: usize,
 ) {
     let k = slots.len();
     if k == 0 {
         return;
     }
+    if k <= small.min(SMALL_FAN) {
+        small_fan(v, slots, out, geo, s);
+        return;
+    }
+    let mut out = out;
     s.edges.clear();
     for (m, &slot) in slots.iter().enumerate() {
         let (g, i) = ((slot / 3) as usize, (slot % 3) as usize);
@@ -368,6 +404,109 @@ pub(super) fn fan(
         } else {
             -1.0
         };
-        evaluate_group(members, v, w, geo, &mut s.members, &mut out[a..b]);
+        evaluate_group(members, v, w, geo, &mut s.members, false, out.range(a..b));
+    }
+}
+
+/// Fans up to this many corners pair their edges by direct comparison, O(k²), instead of
+/// sorting them; larger ones (poles, adversarial fans) sort.
+pub(super) const SMALL_FAN: usize = 32;
+
+/// [`fan`] for a fan of at most [`SMALL_FAN`] corners, with the same result bit for bit.
+///
+/// Pairing: the reference pairs, per edge key {v, x} in ascending slot order, each unpaired
+/// edge with the first later unpaired edge of the opposite direction. A member has one
+/// outgoing edge (v → `out_x`) and one incoming edge (`in_x` → v) with different keys, so
+/// a key's edges in slot order are its members in ascending order, and scanning the
+/// members `b > a` for the opposite edge of the same key is that rule without the sort.
+/// Groups are then listed with their members in ascending slot order, which is the
+/// triangle order the sums need, so [`evaluate_group`] does not sort.
+fn small_fan(v: u32, slots: &mut [u32], mut out: Sink<'_>, geo: &Geometry<'_>, s: &mut FanScratch) {
+    let k = slots.len();
+    debug_assert!(k <= SMALL_FAN);
+    let mut out_x = [0u32; SMALL_FAN];
+    let mut in_x = [0u32; SMALL_FAN];
+    let mut positive = [false; SMALL_FAN];
+    for (m, &slot) in slots.iter().enumerate() {
+        let (g, i) = ((slot / 3) as usize, (slot % 3) as usize);
+        let w = geo.tri_w[g];
+        out_x[m] = w[(i + 1) % 3];
+        in_x[m] = w[(i + 2) % 3];
+        positive[m] = geo.tris[g].orientation_preserving;
+    }
+    // across[m] = [member across m's outgoing edge, member across its incoming edge].
+    let mut across = [[NONE; 2]; SMALL_FAN];
+    for a in 0..k {
+        if across[a][0] == NONE
+            && let Some(b) = (a + 1..k).find(|&b| in_x[b] == out_x[a] && across[b][1] == NONE)
+        {
+            across[a][0] = b as u32;
+            across[b][1] = a as u32;
+        }
+        if across[a][1] == NONE
+            && let Some(b) = (a + 1..k).find(|&b| out_x[b] == in_x[a] && across[b][0] == NONE)
+        {
+            across[a][1] = b as u32;
+            across[b][0] = a as u32;
+        }
+    }
+    // Flood groups of one orientation through the pairs, numbered by their first member.
+    let mut group_of = [NONE; SMALL_FAN];
+    let mut sizes = [0u32; SMALL_FAN + 1];
+    let mut stack = [0u32; 2 * SMALL_FAN];
+    let mut groups = 0usize;
+    for m in 0..k {
+        if group_of[m] != NONE {
+            continue;
+        }
+        let orientation = positive[m];
+        group_of[m] = groups as u32;
+        let mut size = 1;
+        let mut top = 0;
+        for n in across[m] {
+            if n != NONE {
+                stack[top] = n;
+                top += 1;
+            }
+        }
+        while top > 0 {
+            top -= 1;
+            let n = stack[top] as usize;
+            if group_of[n] != NONE || positive[n] != orientation {
+                continue;
+            }
+            group_of[n] = groups as u32;
+            size += 1;
+            for x in across[n] {
+                if x != NONE {
+                    stack[top] = x;
+                    top += 1;
+                }
+            }
+        }
+        sizes[groups + 1] = size;
+        groups += 1;
+    }
+    // Counting sort by group, stable: members ascend within each group.
+    for g in 0..groups {
+        sizes[g + 1] += sizes[g];
+    }
+    let mut fill = sizes;
+    let mut original = [0u32; SMALL_FAN];
+    original[..k].copy_from_slice(slots);
+    for m in 0..k {
+        let g = group_of[m] as usize;
+        slots[fill[g] as usize] = original[m];
+        fill[g] += 1;
+    }
+    for g in 0..groups {
+        let (a, b) = (sizes[g] as usize, sizes[g + 1] as usize);
+        let members = &slots[a..b];
+        let w = if geo.tris[(members[0] / 3) as usize].orientation_preserving {
+            1.0
+        } else {
+            -1.0
+        };
+        evaluate_group(members, v, w, geo, &mut s.members, true, out.range(a..b));
     }
 }

@@ -46,7 +46,7 @@ mod evaluate;
 mod groups;
 mod weld;
 
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec4};
 
 use super::{Prepared, TangentFrames, TangentMethod, TangentReport};
 
@@ -75,8 +75,9 @@ pub(super) fn dot(a: Vec3, b: Vec3) -> f32 {
     a.x * b.x + a.y * b.y + a.z * b.z
 }
 
-/// `v − (n·v)·n`, the projection on the plane of the unit normal `n`.
-#[inline]
+/// `v − (n·v)·n`, the projection on the plane of the unit normal `n` (the scalar form the
+/// lanes of step 5 are tested against).
+#[cfg(test)]
 pub(super) fn project(v: Vec3, n: Vec3) -> Vec3 {
     v - dot(n, v) * n
 }
@@ -131,7 +132,7 @@ pub(super) fn triangle_info(p: [Vec3; 3], tx: [Vec2; 3]) -> Triangle {
 /// `acos(x) = sqrt(1 − x)·P₇(x)` on [0, 1], reflected for x < 0. The reference calls the
 /// C library's acos in f64; this is about four times cheaper and moves a corner weight by
 /// less than 10⁻⁷ relative, far inside the 0.001° agreement.
-#[inline]
+#[inline(always)]
 // The coefficients are quoted as published; f32 rounds them.
 #[allow(clippy::excessive_precision)]
 pub(crate) fn fast_acos(x: f32) -> f32 {
@@ -234,8 +235,60 @@ fn corner_buckets(tri_w: &[[u32; 3]], vertex_count: usize) -> (Vec<u32>, Vec<u32
     (start, corner_of)
 }
 
-/// Runs the method. See the module documentation.
-pub(crate) fn generate(input: &Prepared<'_>) -> TangentFrames {
+/// Steps 1–5's result, from which every corner's frame is read (step 6 included).
+struct Solved<'a> {
+    input: &'a Prepared<'a>,
+    welded: Vec<u32>,
+    /// Per good corner slot: its entry in `member_frame` (NONE if no group reached it).
+    member_of: Vec<u32>,
+    member_frame: Vec<Vec4>,
+    /// Good slot of every triangle (NONE for degenerate and non-finite ones).
+    slot_of_face: Vec<u32>,
+    /// Per welded vertex, its first healthy corner slot (empty without degenerate
+    /// triangles).
+    first: Vec<u32>,
+    report: TangentReport,
+}
+
+impl Solved<'_> {
+    fn frame_of_slot(&self, slot: usize) -> Option<Vec4> {
+        let m = self.member_of[slot];
+        (m != NONE).then(|| self.member_frame[m as usize])
+    }
+
+    /// Corner `c`'s frame; `None` where the method has none (the caller falls back).
+    fn frame_of(&self, c: usize) -> Option<Vec4> {
+        let g = self.slot_of_face[c / 3];
+        if g != NONE {
+            return self.frame_of_slot(3 * g as usize + c % 3);
+        }
+        // Non-finite triangles get nothing (their slot is NONE and their vertices may have
+        // welded with healthy ones; they must not borrow through NaN data).
+        if self
+            .report
+            .non_finite_triangles
+            .binary_search(&((c / 3) as u32))
+            .is_ok()
+        {
+            return None;
+        }
+        // 6. Degenerate triangles borrow from the first healthy corner at their welded
+        // vertex.
+        let v = self.welded[self.input.indices[c] as usize];
+        let src = self.first.get(v as usize).copied()?;
+        (src != NONE)
+            .then(|| self.frame_of_slot(src as usize))
+            .flatten()
+    }
+}
+
+/// Steps 1–5 (and what step 6 needs).
+fn solve<'a>(input: &'a Prepared<'a>) -> Solved<'a> {
+    solve_with(input, groups::SMALL_FAN)
+}
+
+/// [`solve`], with fans of at most `small_fan` corners on the sort-free pairing path.
+fn solve_with<'a>(input: &'a Prepared<'a>, small_fan: usize) -> Solved<'a> {
     let positions = &*input.positions;
     let normals = input.normals;
     let indices = input.indices;
@@ -256,18 +309,14 @@ pub(crate) fn generate(input: &Prepared<'_>) -> TangentFrames {
     let (member_of, member_frame) = if any_group_with_any {
         groups::groups_in_triangle_order(&start, &corner_of, &tri_w, &mut tris, positions, normals)
     } else {
-        groups::groups_per_fan(&start, corner_of, &tri_w, &tris, positions, normals)
+        groups::groups_per_fan(
+            &start, corner_of, &tri_w, &tris, positions, normals, small_fan,
+        )
     };
-    // Good slot of every triangle (NONE for degenerate and non-finite ones).
     let mut slot_of_face = vec![NONE; indices.len() / 3];
     for (g, &f) in good.iter().enumerate() {
         slot_of_face[f as usize] = g as u32;
     }
-    let frame_of_slot = |slot: usize| {
-        let m = member_of[slot];
-        (m != NONE).then(|| member_frame[m as usize])
-    };
-    // 6. degenerate triangles borrow from the first healthy corner at their welded vertex.
     let mut first = Vec::new();
     if !degenerate.is_empty() {
         first = vec![NONE; vcount];
@@ -279,19 +328,100 @@ pub(crate) fn generate(input: &Prepared<'_>) -> TangentFrames {
             }
         }
     }
-    // Non-finite triangles get nothing (their slot is NONE and their vertices may have
-    // welded with healthy ones; they must not borrow through NaN data).
-    let non_finite = &report.non_finite_triangles;
-    let frame_of = |c: usize| {
-        let g = slot_of_face[c / 3];
-        if g != NONE {
-            return frame_of_slot(3 * g as usize + c % 3);
+    Solved {
+        input,
+        welded,
+        member_of,
+        member_frame,
+        slot_of_face,
+        first,
+        report,
+    }
+}
+
+/// Runs the method. See the module documentation.
+pub(crate) fn generate(input: &Prepared<'_>) -> TangentFrames {
+    let solved = solve(input);
+    let report = solved.report.clone();
+    super::frames_from(
+        TangentMethod::MikkTSpace,
+        input,
+        |c| solved.frame_of(c),
+        report,
+    )
+}
+
+/// Runs the method and returns one frame per corner (`3·t + k` for corner `k` of triangle
+/// `t`), without splitting vertices: for callers who re-index themselves, as
+/// meshoptimizer's `generate_tangents` offers. The frames are the ones [`generate`] writes
+/// (bit for bit), fallbacks included; the report is [`generate`]'s but for
+/// `unreferenced_vertices`, which stays 0 (there is no per-vertex output to give them).
+pub(crate) fn generate_corners(input: &Prepared<'_>) -> (Vec<Vec4>, TangentReport) {
+    let solved = solve(input);
+    let mut report = solved.report.clone();
+    let corners = super::corners_from(input, |c| solved.frame_of(c), &mut report);
+    (corners, report)
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::{Vec2, Vec3};
+
+    use super::super::Prepared;
+    use super::{groups, solve_with};
+    use crate::mesh::{MeshView, UvConvention};
+    use crate::tangents::TangentMethod;
+
+    /// A disc of `n` triangles around one centre vertex (a fan of `n` corners there), its
+    /// UVs mirrored on every third sector so the fan holds several groups of both
+    /// orientations, and one extra triangle on the edge to vertex 1 (a non-manifold edge).
+    fn disc(n: usize) -> (Vec<Vec3>, Vec<Vec3>, Vec<Vec2>, Vec<u32>) {
+        let mut p = vec![Vec3::ZERO];
+        let mut uv = vec![Vec2::splat(0.5)];
+        for i in 0..n {
+            let a = i as f32 / n as f32 * std::f32::consts::TAU;
+            p.push(Vec3::new(a.cos(), a.sin(), 0.1 * (3.0 * a).sin()));
+            let mirror = if (i / 3) % 2 == 0 { 1.0 } else { -1.0 };
+            uv.push(Vec2::new(0.5 + 0.5 * mirror * a.cos(), 0.5 + 0.5 * a.sin()));
         }
-        if non_finite.binary_search(&((c / 3) as u32)).is_ok() {
-            return None;
+        // The extra triangle comes first: its edge 0 → 1 takes the pairing with the last
+        // sector's 1 → 0, and sector 0's own 0 → 1 must find that edge already taken.
+        p.push(Vec3::new(0.5, 0.5, 0.7));
+        uv.push(Vec2::new(0.9, 0.1));
+        let mut idx = vec![0, 1, n as u32 + 1];
+        for i in 0..n as u32 {
+            idx.extend_from_slice(&[0, 1 + i, 1 + (i + 1) % n as u32]);
         }
-        let src = first.get(welded[indices[c] as usize] as usize).copied()?;
-        (src != NONE).then(|| frame_of_slot(src as usize)).flatten()
-    };
-    super::frames_from(TangentMethod::MikkTSpace, input, frame_of, report.clone())
+        let normals = vec![Vec3::Z; p.len()];
+        (p, normals, uv, idx)
+    }
+
+    /// The sort-free pairing of small fans and the sorting one give the same bits, on fans
+    /// of every size up to the small-fan limit and past it.
+    #[test]
+    fn small_fan_path_equals_the_sorting_path() {
+        for n in [3, 5, 8, 13, 31, 32, 33, 40] {
+            let (p, normals, uv, idx) = disc(n);
+            let view = MeshView {
+                positions: &p,
+                normals: &normals,
+                uvs: &uv,
+                indices: &idx,
+                uv_convention: UvConvention::BottomLeft,
+            };
+            let input = Prepared::new(view, TangentMethod::MikkTSpace, true).expect("valid");
+            let small = solve_with(&input, groups::SMALL_FAN);
+            let sorting = solve_with(&input, 0);
+            for c in 0..idx.len() {
+                let bits = |f: Option<glam::Vec4>| f.map(|f| f.to_array().map(f32::to_bits));
+                assert_eq!(
+                    bits(small.frame_of(c)),
+                    bits(sorting.frame_of(c)),
+                    "n {n}, corner {c}"
+                );
+            }
+            let negative = (0..idx.len()).filter(|&c| small.frame_of(c).is_some_and(|f| f.w < 0.0));
+            assert!(negative.count() > 0, "n {n}: both orientations");
+        }
+    }
 }

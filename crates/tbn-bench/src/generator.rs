@@ -1,0 +1,213 @@
+//! What a row measures: one of our methods or a peer, its precision and thread count, and
+//! how one call is timed.
+
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use glam::Vec4;
+use serde::{Deserialize, Serialize};
+use tbn_core::{FaceWeighting, Precision, TangentFrames, TangentMethod, TangentOptions};
+
+use crate::alloc;
+use crate::meshes::BenchMesh;
+use crate::peers::Peer;
+
+/// A tangent generator: ours (by [`TangentMethod`]), our per-corner entry point, or a peer.
+/// Serialised as its name (`mikktspace`, `mikktspace-corners`, `meshopt-compatible`…).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Generator {
+    /// `tbn_core::generate` with this method.
+    Ours(TangentMethod),
+    /// `tbn_core::generate_corners`: one frame per corner, no split
+    /// bookkeeping, for callers who re-index themselves.
+    MikkTSpaceCorners,
+    /// A peer, fed the same data.
+    Peer(Peer),
+}
+
+/// The name of [`Generator::MikkTSpaceCorners`].
+const CORNERS: &str = "mikktspace-corners";
+
+impl Generator {
+    /// The name in the JSON and the tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            Generator::Ours(m) => m.name(),
+            Generator::MikkTSpaceCorners => CORNERS,
+            Generator::Peer(p) => p.name(),
+        }
+    }
+
+    /// Parses [`Generator::name`].
+    pub fn from_name(s: &str) -> Option<Generator> {
+        if s == CORNERS {
+            return Some(Generator::MikkTSpaceCorners);
+        }
+        if let Some(p) = Peer::ALL.into_iter().find(|p| p.name() == s) {
+            return Some(Generator::Peer(p));
+        }
+        s.parse().ok().map(Generator::Ours)
+    }
+
+    /// The generator every other row is compared with: the C MikkTSpace.
+    pub const REFERENCE: Generator = Generator::Peer(Peer::MikkTSpaceC);
+}
+
+impl Serialize for Generator {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
+}
+
+impl<'de> Deserialize<'de> for Generator {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let s = String::deserialize(d)?;
+        Generator::from_name(&s)
+            .ok_or_else(|| serde::de::Error::custom(format!("unknown generator `{s}`")))
+    }
+}
+
+/// One configuration to measure.
+#[derive(Clone, Copy, Debug)]
+pub struct Variant {
+    /// What runs.
+    pub generator: Generator,
+    /// f32 or f64 (ours only).
+    pub precision: Precision,
+    /// Rayon threads (ours only; the peers are single-threaded).
+    pub threads: usize,
+}
+
+/// Every row of a mesh, in table order.
+pub fn variants() -> Vec<Variant> {
+    let mut v = Vec::new();
+    let one = |generator, precision, threads| Variant {
+        generator,
+        precision,
+        threads,
+    };
+    let ours = Generator::Ours;
+    for p in [Precision::F32, Precision::F64] {
+        v.push(one(ours(TangentMethod::Seed), p, 1));
+        for w in [
+            FaceWeighting::Uniform,
+            FaceWeighting::Area,
+            FaceWeighting::Angle,
+        ] {
+            v.push(one(ours(TangentMethod::Lengyel(w)), p, 1));
+        }
+    }
+    v.push(one(ours(TangentMethod::MikkTSpace), Precision::F32, 1));
+    v.push(one(ours(TangentMethod::MikkTSpace), Precision::F32, 2));
+    v.push(one(Generator::MikkTSpaceCorners, Precision::F32, 1));
+    v.push(one(
+        ours(TangentMethod::MikkTSpaceReference),
+        Precision::F32,
+        1,
+    ));
+    v.push(one(ours(TangentMethod::Basis), Precision::F32, 1));
+    for p in Peer::ALL {
+        v.push(one(Generator::Peer(p), Precision::F32, 1));
+    }
+    v
+}
+
+/// What a generator returns.
+pub enum Output {
+    /// Ours: split vertices and their index list.
+    Frames(TangentFrames),
+    /// Per-corner frames (peers, and our per-corner entry point).
+    Corners(Vec<Vec4>),
+}
+
+impl Output {
+    /// The frame of corner `c`.
+    pub fn corner(&self, c: usize) -> Vec4 {
+        match self {
+            Output::Frames(f) => f.corner(c),
+            Output::Corners(v) => v[c],
+        }
+    }
+
+    /// Corners.
+    pub fn len(&self) -> usize {
+        match self {
+            Output::Frames(f) => f.indices.len(),
+            Output::Corners(v) => v.len(),
+        }
+    }
+
+    /// Bitwise equality of two outputs (tangents and index list).
+    pub fn bitwise_eq(&self, other: &Output) -> bool {
+        let bits = |v: &[Vec4]| -> Vec<[u32; 4]> {
+            v.iter().map(|t| t.to_array().map(f32::to_bits)).collect()
+        };
+        match (self, other) {
+            (Output::Frames(a), Output::Frames(b)) => {
+                a.indices == b.indices && bits(&a.tangents) == bits(&b.tangents)
+            }
+            (Output::Corners(a), Output::Corners(b)) => bits(a) == bits(b),
+            _ => false,
+        }
+    }
+}
+
+/// One call of `v` on `mesh` (UV set 0).
+pub fn generate(mesh: &BenchMesh, v: Variant) -> Result<Output> {
+    let p = &mesh.primitive;
+    Ok(match v.generator {
+        Generator::Ours(method) => {
+            let options = TangentOptions {
+                method,
+                uv_set: 0,
+                precision: v.precision,
+            };
+            Output::Frames(tbn_core::generate(p, &options)?)
+        }
+        Generator::MikkTSpaceCorners => {
+            Output::Corners(tbn_core::generate_corners(p.view(0))?.tangents)
+        }
+        Generator::Peer(peer) => Output::Corners(peer.generate(p)),
+    })
+}
+
+/// How one variant ran.
+pub struct Timing {
+    /// Runs timed after the warm-up.
+    pub runs: usize,
+    /// Median wall time, ms.
+    pub median_ms: f64,
+    /// Peak extra bytes of the warm-up call.
+    pub peak: usize,
+}
+
+fn pool(threads: usize) -> Result<rayon::ThreadPool> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .context("thread pool")
+}
+
+/// Times `runs` calls after a warm-up (which also measures the memory) on a pool of
+/// `v.threads` threads; returns the timing and the last output.
+pub fn measure(mesh: &BenchMesh, v: Variant, runs: usize) -> Result<(Timing, Output)> {
+    let pool = pool(v.threads)?;
+    pool.install(|| -> Result<_> {
+        let (out, peak) = alloc::peak_extra(|| generate(mesh, v));
+        let mut out = out?;
+        let mut times = Vec::with_capacity(runs);
+        for _ in 0..runs {
+            drop(out);
+            let t = Instant::now();
+            out = generate(mesh, v)?;
+            times.push(t.elapsed().as_secs_f64() * 1e3);
+        }
+        times.sort_by(f64::total_cmp);
+        let timing = Timing {
+            runs,
+            median_ms: times[times.len() / 2],
+            peak,
+        };
+        Ok((timing, out))
+    })
+}
