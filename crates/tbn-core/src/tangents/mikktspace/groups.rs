@@ -323,7 +323,6 @@ pub(super) fn fan(
         small_fan(v, slots, out, geo, s);
         return;
     }
-    let mut out = out;
     s.edges.clear();
     for (m, &slot) in slots.iter().enumerate() {
         let (g, i) = ((slot / 3) as usize, (slot % 3) as usize);
@@ -396,15 +395,30 @@ pub(super) fn fan(
     for (dst, &m) in slots.iter_mut().zip(&s.ordered) {
         *dst = s.original[m as usize];
     }
-    for gi in 0..s.starts.len() - 1 {
-        let (a, b) = (s.starts[gi], s.starts[gi + 1]);
+    let bounds = s.starts.iter().copied();
+    evaluate_fan_groups(v, slots, bounds, geo, &mut s.members, false, out);
+}
+
+/// Step 5 for each group of a fan: group `i` is `slots[bounds[i]..bounds[i + 1]]`, with
+/// the orientation of its first member's triangle as w.
+fn evaluate_fan_groups(
+    v: u32,
+    slots: &[u32],
+    bounds: impl Iterator<Item = usize>,
+    geo: &Geometry<'_>,
+    scratch: &mut Vec<Member>,
+    sorted: bool,
+    mut out: Sink<'_>,
+) {
+    let mut bounds = bounds.peekable();
+    while let (Some(a), Some(&b)) = (bounds.next(), bounds.peek()) {
         let members = &slots[a..b];
         let w = if geo.tris[(members[0] / 3) as usize].orientation_preserving {
             1.0
         } else {
             -1.0
         };
-        evaluate_group(members, v, w, geo, &mut s.members, false, out.range(a..b));
+        evaluate_group(members, v, w, geo, scratch, sorted, out.range(a..b));
     }
 }
 
@@ -421,7 +435,7 @@ pub(super) const SMALL_FAN: usize = 32;
 /// members `b > a` for the opposite edge of the same key is that rule without the sort.
 /// Groups are then listed with their members in ascending slot order, which is the
 /// triangle order the sums need, so [`evaluate_group`] does not sort.
-fn small_fan(v: u32, slots: &mut [u32], mut out: Sink<'_>, geo: &Geometry<'_>, s: &mut FanScratch) {
+fn small_fan(v: u32, slots: &mut [u32], out: Sink<'_>, geo: &Geometry<'_>, s: &mut FanScratch) {
     let k = slots.len();
     debug_assert!(k <= SMALL_FAN);
     let mut out_x = [0u32; SMALL_FAN];
@@ -499,14 +513,6 @@ fn small_fan(v: u32, slots: &mut [u32], mut out: Sink<'_>, geo: &Geometry<'_>, s
         slots[fill[g] as usize] = original[m];
         fill[g] += 1;
     }
-    for g in 0..groups {
-        let (a, b) = (sizes[g] as usize, sizes[g + 1] as usize);
-        let members = &slots[a..b];
-        let w = if geo.tris[(members[0] / 3) as usize].orientation_preserving {
-            1.0
-        } else {
-            -1.0
-        };
-        evaluate_group(members, v, w, geo, &mut s.members, true, out.range(a..b));
-    }
+    let bounds = sizes[..=groups].iter().map(|&b| b as usize);
+    evaluate_fan_groups(v, slots, bounds, geo, &mut s.members, true, out);
 }
