@@ -35,12 +35,6 @@ impl Peer {
         }
     }
 
-    /// Whether the peer claims MikkTSpace's results (so its angle against the C reference
-    /// is a fidelity measure, not a difference of methods).
-    pub fn is_mikktspace(self) -> bool {
-        matches!(self, Peer::MeshoptCompatible | Peer::MikkTSpaceC)
-    }
-
     /// Runs the peer on `p`'s UV set 0: one frame per corner.
     pub fn generate(self, p: &Primitive) -> Vec<Vec4> {
         match self {
@@ -62,23 +56,12 @@ fn v_up_uvs(p: &Primitive) -> Vec<[f32; 2]> {
 
 fn meshopt_tangents(p: &Primitive, options: meshopt::TangentOptions) -> Vec<Vec4> {
     route_meshopt_allocations();
-    let positions: &[[f32; 3]] = bytemuck_vec3(&p.positions);
-    let normals: &[[f32; 3]] = bytemuck_vec3(&p.normals);
+    // glam's Vec3 is three f32 (its bytemuck Pod impl), the layout meshoptimizer reads.
+    let positions: &[[f32; 3]] = bytemuck::cast_slice(&p.positions);
+    let normals: &[[f32; 3]] = bytemuck::cast_slice(&p.normals);
     let uvs = v_up_uvs(p);
     let corners = meshopt::generate_tangents(Some(&p.indices), positions, normals, &uvs, options);
     corners.into_iter().map(Vec4::from).collect()
-}
-
-/// `glam::Vec3` is `#[repr(C)]` of three `f32` (without the SIMD feature): the same
-/// layout as `[f32; 3]`.
-fn bytemuck_vec3(v: &[glam::Vec3]) -> &[[f32; 3]] {
-    const _: () = assert!(std::mem::size_of::<glam::Vec3>() == 12);
-    // SAFETY: Vec3 and [f32; 3] have the same size, alignment and field order (asserted
-    // above; glam documents Vec3 as repr(C) x, y, z), and the slice is only read.
-    #[allow(unsafe_code)]
-    unsafe {
-        std::slice::from_raw_parts(v.as_ptr().cast::<[f32; 3]>(), v.len())
-    }
 }
 
 // --- meshoptimizer's allocations, counted by the bench's allocator -------------------

@@ -30,7 +30,7 @@ use std::path::Path;
 use serde_json::{Map, Value};
 
 use crate::error::{LoadError, TangentError};
-use crate::loaders::gltf::{Doc, container};
+use crate::loaders::gltf::{self, Doc};
 use crate::mesh::Scene;
 use crate::policy::{self, Decision, TangentPolicy};
 use crate::tangents::{TangentMethod, TangentOptions};
@@ -178,21 +178,16 @@ pub fn fix_gltf(
     container: Container,
     bin_name: Option<&str>,
 ) -> Result<Fixed, FixError> {
-    let scene = crate::loaders::gltf::load_slice(bytes, base_dir, path)?;
-    let malformed = |message: String| LoadError::MalformedGltf {
-        path: path.to_owned(),
-        message,
-    };
-    let (input_container, json, bin) = if bytes.starts_with(b"glTF") {
-        let glb = container::split(bytes).map_err(malformed)?;
-        (Container::Glb, glb.json, glb.bin)
+    let scene = gltf::load_slice(bytes, base_dir, path)?;
+    let gltf::Parsed {
+        format,
+        root: original,
+        bin,
+    } = gltf::parse(bytes, path)?;
+    let input_container = if format == crate::mesh::SourceFormat::Glb {
+        Container::Glb
     } else {
-        (Container::Gltf, bytes, None)
-    };
-    let original: Value =
-        serde_json::from_slice(json).map_err(|e| malformed(format!("invalid JSON: {e}")))?;
-    let Value::Object(original) = original else {
-        return Err(malformed("the document is not a JSON object".into()).into());
+        Container::Gltf
     };
     let doc = Doc::new(path, base_dir, &original, bin);
     let mut ed = write::editor(&doc, original.clone())?;

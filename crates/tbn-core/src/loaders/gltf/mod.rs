@@ -139,22 +139,8 @@ pub fn load_slice(
     path_for_errors: &Path,
 ) -> Result<Scene, LoadError> {
     let path = path_for_errors;
-    let malformed = |message: String| LoadError::MalformedGltf {
-        path: path.to_owned(),
-        message,
-    };
-    let (format, json, bin) = if bytes.starts_with(b"glTF") {
-        let glb = container::split(bytes).map_err(malformed)?;
-        (SourceFormat::Glb, glb.json, glb.bin)
-    } else {
-        (SourceFormat::Gltf, bytes, None)
-    };
-    let value: Value =
-        serde_json::from_slice(json).map_err(|e| malformed(format!("invalid JSON: {e}")))?;
-    let root = value
-        .as_object()
-        .ok_or_else(|| malformed("the document is not a JSON object".into()))?;
-    let doc = Doc::new(path, base_dir, root, bin);
+    let Parsed { format, root, bin } = parse(bytes, path)?;
+    let doc = Doc::new(path, base_dir, &root, bin);
     check_extensions(&doc)?;
     note_unused_parts(&doc);
     let images = materials::load_images(&doc)?;
@@ -169,6 +155,40 @@ pub fn load_slice(
         instances,
         skipped: doc.skipped.into_inner(),
     })
+}
+
+/// A `.gltf` or `.glb` file as the loader and `tbn fix` first read it.
+pub(crate) struct Parsed<'a> {
+    /// `Gltf` or `Glb`.
+    pub format: SourceFormat,
+    /// The JSON root object.
+    pub root: Map<String, Value>,
+    /// The GLB's binary chunk.
+    pub bin: Option<&'a [u8]>,
+}
+
+/// Splits a GLB container (or takes the bytes as glTF JSON) and parses the JSON root.
+///
+/// # Errors
+/// [`LoadError::MalformedGltf`] naming `path`: a broken GLB container, invalid JSON, or a
+/// document that is not a JSON object.
+pub(crate) fn parse<'a>(bytes: &'a [u8], path: &Path) -> Result<Parsed<'a>, LoadError> {
+    let malformed = |message: String| LoadError::MalformedGltf {
+        path: path.to_owned(),
+        message,
+    };
+    let (format, json, bin) = if bytes.starts_with(b"glTF") {
+        let glb = container::split(bytes).map_err(malformed)?;
+        (SourceFormat::Glb, glb.json, glb.bin)
+    } else {
+        (SourceFormat::Gltf, bytes, None)
+    };
+    let value: Value =
+        serde_json::from_slice(json).map_err(|e| malformed(format!("invalid JSON: {e}")))?;
+    let Value::Object(root) = value else {
+        return Err(malformed("the document is not a JSON object".into()));
+    };
+    Ok(Parsed { format, root, bin })
 }
 
 /// Refuses a file that requires an extension tbn cannot honour for its geometry; notes the
