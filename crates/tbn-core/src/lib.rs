@@ -12,6 +12,8 @@
 //!   ([`tangent_stage::FramesCache`] shares generated frames between them);
 //! - [`diagnostics`]: UV seams, mirrored islands, degenerate triangles, non-manifold edges
 //!   and a lint of stored tangents;
+//! - [`seams`]: the seam doctor: how far shading jumps across each UV seam, as rendered,
+//!   and which change (tangents, green, V, normals, texels) would remove it;
 //! - [`normal_map_convention`]: guesses a normal map's green direction and channel count
 //!   from its pixels;
 //! - [`texel`]: decoding a normal-map texel (linear, green up or down, two-channel);
@@ -32,6 +34,7 @@ pub mod mesh;
 pub mod normal_map_convention;
 pub mod normals;
 pub mod policy;
+pub mod seams;
 pub mod tangent_stage;
 pub mod tangents;
 pub mod texel;

@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use glam::{Vec2, Vec4};
+use glam::{Mat3, Vec2, Vec3, Vec4};
 
 /// Where a texture's encoded bytes come from. Nothing is decoded at load time.
 #[derive(Clone, Debug, PartialEq)]
@@ -98,6 +98,35 @@ pub struct TextureTransform {
     pub scale: Vec2,
     /// Overrides the texture reference's UV set when present.
     pub tex_coord: Option<u32>,
+}
+
+impl TextureTransform {
+    /// uv' = T(offset) · R(rotation) · S(scale) · uv as a 3×3 matrix on (u, v, 1), in
+    /// glTF's UV space (origin at the image's top-left, v down): what the renderer's shader
+    /// and the seam measure ([`crate::seams`]) apply to a texture's UVs.
+    ///
+    /// The rotation is u' = c·u + s·v, v' = −s·u + c·v, as the Khronos glTF Sample Viewer
+    /// and three.js apply it: on a quad whose v runs down the screen, a positive angle shows
+    /// the image turned clockwise. The GLSL listing in the extension's text,
+    /// `mat3(cos, sin, 0, −sin, cos, 0, 0, 0, 1)`, runs the other way in glTF's v-down space
+    /// (KhronosGroup/glTF issue #1563); `TextureTransformTest`'s rotation tile, whose arrow
+    /// must point at its green marker, tells the two apart (tbn-render's
+    /// `tests/conformance.rs`).
+    #[must_use]
+    pub fn matrix(&self) -> Mat3 {
+        let (s, c) = self.rotation.sin_cos();
+        let translation = Mat3::from_cols(Vec3::X, Vec3::Y, self.offset.extend(1.0));
+        // Columns: (c, −s) is where u goes, (s, c) where v goes.
+        let rotation = Mat3::from_cols(Vec3::new(c, -s, 0.0), Vec3::new(s, c, 0.0), Vec3::Z);
+        let scale = Mat3::from_diagonal(self.scale.extend(1.0));
+        translation * rotation * scale
+    }
+
+    /// Applies [`TextureTransform::matrix`] to one UV (glTF's top-left convention).
+    #[must_use]
+    pub fn apply(&self, uv: Vec2) -> Vec2 {
+        (self.matrix() * uv.extend(1.0)).truncate()
+    }
 }
 
 /// How a sampler treats texture coordinates outside [0, 1] (glTF `wrapS` / `wrapT`).

@@ -5,6 +5,8 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 use tbn_core::diagnostics::{self, PrimitiveDiagnostics, Severity};
+use tbn_core::seams::scene::{SceneSeamOptions, examine_scene, finding};
+use tbn_core::tangent_stage::Generate;
 use tbn_core::{Scene, Skipped, SourceFormat};
 
 #[derive(Serialize)]
@@ -55,6 +57,20 @@ fn fill(r: &mut FileReport, scene: &Scene) {
     r.images = scene.images.len();
     r.instances = scene.instances.len();
     r.primitives = diagnostics::examine_scene(scene);
+    // One finding per primitive whose seams visibly break the shading (`tbn seams` ranks
+    // them), with the tangents the renderer would use.
+    let seams = examine_scene(scene, &SceneSeamOptions::default(), &Generate);
+    for s in seams {
+        let Ok(report) = &s.report else { continue };
+        let Some(f) = finding(report) else { continue };
+        if let Some(p) = r
+            .primitives
+            .iter_mut()
+            .find(|p| p.mesh == s.mesh && p.primitive == s.primitive)
+        {
+            p.findings.push(f);
+        }
+    }
     r.skipped = scene.skipped.clone();
     r.findings = r.primitives.iter().map(|p| p.findings.len()).sum();
 }

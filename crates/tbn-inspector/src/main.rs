@@ -8,6 +8,7 @@ mod fix;
 mod walk;
 
 mod render;
+mod seams;
 mod tangents;
 
 use std::path::PathBuf;
@@ -102,6 +103,16 @@ enum Command {
     /// becomes glTF (UVs flipped to glTF's top-left origin, the MTL's maps with it).
     /// Exit code 0 when every file was fixed or needed nothing, 2 when one failed.
     Fix(fix::Args),
+    /// Rank a file's UV seams by how far the shading jumps across them, and name the likely
+    /// cause of each visible one.
+    ///
+    /// Each seam is shaded on both sides as the renderer shades it (the normal map with its
+    /// transform, sampler and scale, each side's UV and tangent frame); the jump is the
+    /// angle between the two shaded normals. A visible chain is measured again with one
+    /// thing changed at a time (MikkTSpace tangents, the other green convention, the other
+    /// V, welded normals, continuous texels) and the change that removes most of its jump
+    /// is named. Exit code 0 without visible seams, 1 with some, 2 on an error.
+    Seams(seams::Args),
 }
 
 fn main() -> ExitCode {
@@ -138,6 +149,7 @@ fn main() -> ExitCode {
         } => tangents::run(&file, method.0, uv_set, f64, json, &mut out),
         Command::Render(args) => render::run(&args, &mut out),
         Command::Fix(args) => fix::run(&args, &mut out),
+        Command::Seams(args) => seams::run(&args, &mut out),
     };
     match result {
         Ok(code) => ExitCode::from(code),

@@ -37,6 +37,7 @@ fn help_on_every_subcommand() {
         &["--help"][..],
         &["check", "--help"],
         &["tangents", "--help"],
+        &["seams", "--help"],
     ] {
         let o = tbn(args, here);
         assert!(o.status.success(), "{args:?}");

@@ -1,33 +1,19 @@
 //! `KHR_texture_transform` as the 3×3 matrix the shader applies to a texture's UVs.
 
-use glam::{Mat3, Vec3};
+use glam::Mat3;
 use tbn_core::TextureTransform;
 
-/// The columns (padded to `vec4`) of uv' = T(offset) · R(rotation) · S(scale) · uv, in
-/// glTF's UV space (origin at the image's top-left, v down).
-///
-/// The rotation is u' = c·u + s·v, v' = −s·u + c·v, as the Khronos glTF Sample Viewer and
-/// three.js apply it: on a quad whose v runs down the screen, a positive angle shows the
-/// image turned clockwise. The GLSL listing in the extension's text,
-/// `mat3(cos, sin, 0, −sin, cos, 0, 0, 0, 1)`, runs the other way in glTF's v-down space
-/// (KhronosGroup/glTF issue #1563); `TextureTransformTest`'s rotation tile, whose arrow
-/// must point at its green marker, tells the two apart (`tests/conformance.rs`).
+/// The columns (padded to `vec4`) of [`TextureTransform::matrix`] (the identity without a
+/// transform), for the shader's `transform_uv`.
 pub(crate) fn uv_matrix(t: Option<TextureTransform>) -> [[f32; 4]; 3] {
-    let m = t.map_or(Mat3::IDENTITY, |t| {
-        let (s, c) = t.rotation.sin_cos();
-        let translation = Mat3::from_cols(Vec3::X, Vec3::Y, t.offset.extend(1.0));
-        // Columns: (c, −s) is where u goes, (s, c) where v goes.
-        let rotation = Mat3::from_cols(Vec3::new(c, -s, 0.0), Vec3::new(s, c, 0.0), Vec3::Z);
-        let scale = Mat3::from_diagonal(t.scale.extend(1.0));
-        translation * rotation * scale
-    });
+    let m = t.map_or(Mat3::IDENTITY, |t| t.matrix());
     [m.x_axis, m.y_axis, m.z_axis].map(|v| [v.x, v.y, v.z, 0.0])
 }
 
 /// Applies the matrix of [`uv_matrix`] to one UV, as the shader does.
 #[cfg(test)]
 pub(crate) fn apply(m: &[[f32; 4]; 3], uv: glam::Vec2) -> glam::Vec2 {
-    let [c0, c1, c2] = m.map(|c| Vec3::new(c[0], c[1], c[2]));
+    let [c0, c1, c2] = m.map(|c| glam::Vec3::new(c[0], c[1], c[2]));
     (Mat3::from_cols(c0, c1, c2) * uv.extend(1.0)).truncate()
 }
 

@@ -18,7 +18,7 @@
 //! Each problem becomes a [`Finding`]; informational counts stay in the numbers.
 
 mod stored_tangents;
-mod uv_layout;
+pub(crate) mod uv_layout;
 
 use glam::{Vec2, Vec3, Vec4};
 

@@ -12,21 +12,21 @@ use glam::{Vec2, Vec3};
 
 /// What [`read`] finds.
 #[derive(Debug, Default)]
-pub(super) struct Layout {
-    pub(super) degenerate: Vec<u32>,
-    pub(super) zero_uv_area: Vec<u32>,
-    pub(super) boundary_edges: usize,
+pub(crate) struct Layout {
+    pub(crate) degenerate: Vec<u32>,
+    pub(crate) zero_uv_area: Vec<u32>,
+    pub(crate) boundary_edges: usize,
     /// One triangle of each non-manifold edge.
-    pub(super) non_manifold: Vec<u32>,
+    pub(crate) non_manifold: Vec<u32>,
     /// One triangle of each seam edge.
-    pub(super) seams: Vec<u32>,
+    pub(crate) seams: Vec<u32>,
     /// Both sides of every seam edge, as (triangle, k) for the edge from corner k to k + 1.
-    pub(super) seam_edges: Vec<(u32, u8)>,
-    pub(super) mirror_edges: usize,
+    pub(crate) seam_edges: Vec<(u32, u8)>,
+    pub(crate) mirror_edges: usize,
     /// Per triangle, its island (empty without UVs); per island, whether it is mirrored.
-    pub(super) triangle_island: Vec<u32>,
-    pub(super) island_mirrored: Vec<bool>,
-    pub(super) flipped: Vec<u32>,
+    pub(crate) triangle_island: Vec<u32>,
+    pub(crate) island_mirrored: Vec<bool>,
+    pub(crate) flipped: Vec<u32>,
 }
 
 /// Canonical bits for exact matching: −0 and +0 are the same.
@@ -35,7 +35,7 @@ fn bits(x: f32) -> u32 {
 }
 
 /// For each vertex, the lowest vertex index with a bit-identical position.
-fn weld_positions(positions: &[Vec3]) -> Vec<u32> {
+pub(crate) fn weld_positions(positions: &[Vec3]) -> Vec<u32> {
     let mut first = HashMap::with_capacity(positions.len());
     positions
         .iter()
@@ -48,10 +48,10 @@ fn weld_positions(positions: &[Vec3]) -> Vec<u32> {
         .collect()
 }
 
-struct UnionFind(Vec<u32>);
+pub(crate) struct UnionFind(pub(crate) Vec<u32>);
 
 impl UnionFind {
-    fn find(&mut self, mut x: u32) -> u32 {
+    pub(crate) fn find(&mut self, mut x: u32) -> u32 {
         while self.0[x as usize] != x {
             let parent = self.0[self.0[x as usize] as usize];
             self.0[x as usize] = parent;
@@ -60,7 +60,7 @@ impl UnionFind {
         x
     }
 
-    fn union(&mut self, a: u32, b: u32) {
+    pub(crate) fn union(&mut self, a: u32, b: u32) {
         let (a, b) = (self.find(a), self.find(b));
         if a != b {
             let (lo, hi) = if a < b { (a, b) } else { (b, a) };
@@ -101,7 +101,7 @@ fn orientations(
 }
 
 /// Reads the layout of a valid triangle list; `uvs` are in the v-up convention.
-pub(super) fn read(positions: &[Vec3], indices: &[u32], uvs: Option<&[Vec2]>) -> Layout {
+pub(crate) fn read(positions: &[Vec3], indices: &[u32], uvs: Option<&[Vec2]>) -> Layout {
     let mut layout = Layout::default();
     let orientation = orientations(positions, indices, uvs, &mut layout);
     let tri_count = orientation.len();
