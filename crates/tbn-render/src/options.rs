@@ -125,7 +125,8 @@ pub struct LineOptions {
     pub bitangent: bool,
     /// Draw normals.
     pub normal: bool,
-    /// Line length as a fraction of the scene's bounding radius.
+    /// Line length as a fraction of the scene's world-space bounding radius: a world
+    /// length, the same on screen whatever the nodes' scale (see [`crate::line_vertices`]).
     pub length: f32,
     /// Draw the frame of every n-th vertex (1 = all).
     pub every: usize,

@@ -243,7 +243,9 @@ impl Renderer {
         }
     }
 
-    /// Builds the line buffers the options ask for, keeping those still valid.
+    /// Builds the line buffers the options ask for, keeping those still valid. The length
+    /// is a fraction of the scene's world-space radius, so it is a world length:
+    /// [`line_vertices`] makes each line that long after its primitive's transform.
     fn update_lines(&mut self, scene: &GpuScene, lines: &LineOptions) {
         let length = lines.length * scene.bounds.radius();
         let key = LineKey::new(lines, length);
@@ -256,7 +258,7 @@ impl Renderer {
             if fresh {
                 continue;
             }
-            let v = line_vertices(&p.frames, lines, length);
+            let v = line_vertices(&p.frames, lines, length, p.transform);
             // A placeholder vertex keeps the buffer non-empty; the count stays 0 then.
             let placeholder = [0u8; LINE_VERTEX_BYTES as usize];
             let bytes: &[u8] = if v.is_empty() {

@@ -532,6 +532,7 @@ fn tbn_lines_are_drawn_in_their_colours() {
             ..Default::default()
         },
         1.0,
+        glam::Mat4::IDENTITY,
     );
     assert_eq!(v.len(), 6);
     // w = −1: the bitangent is cross(N, T)·w = −Y, drawn yellow.
