@@ -106,7 +106,8 @@ fn snapshot_tbn_lines() {
 
 #[test]
 fn snapshot_texture_panel_zoomed_to_texels_with_uv_overlay() {
-    // Zoomed so a texel is 360 / 512 × 24 ≈ 17 points: arrows per texel, the UV grid over them.
+    // Zoomed so a texel of the 256² map is 226 / 256 × 24 ≈ 21 points (zoom 1 fits the
+    // 240-point panel's 226-point viewport): arrows per texel, the UV grid over them.
     let settings = Settings {
         texture_panel: true,
         texture_zoom: 24.0,
@@ -514,4 +515,69 @@ fn lenient_files_and_gltfpack_output_open() {
         }
     }
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The model drawn in the 3D view of `h`'s last frame: whether every pixel on the view's
+/// border (inset by `inset` points from its edge) is background, and how many pixels inside
+/// are not. The background is the view's top-left pixel, which must match its other
+/// corners.
+fn model_in_view(h: &mut Harness<'_, Inspector>, inset: u32) -> (bool, usize) {
+    let view = h.get_by_label("3D view").rect();
+    let img = h.render().expect("renders");
+    let ppp = h.ctx.pixels_per_point();
+    let px = |v: f32| (v * ppp).round() as u32;
+    let (x0, y0) = (px(view.min.x) + inset, px(view.min.y) + inset);
+    let (x1, y1) = (px(view.max.x) - 1 - inset, px(view.max.y) - 1 - inset);
+    let bg = img.get_pixel(x0, y0).0;
+    for (x, y) in [(x1, y0), (x0, y1), (x1, y1)] {
+        assert_eq!(img.get_pixel(x, y).0, bg, "corners of the view differ");
+    }
+    let is_bg = |x: u32, y: u32| {
+        let p = img.get_pixel(x, y).0;
+        (0..3).all(|c| p[c].abs_diff(bg[c]) <= 2)
+    };
+    let border = (x0..=x1).all(|x| is_bg(x, y0) && is_bg(x, y1))
+        && (y0..=y1).all(|y| is_bg(x0, y) && is_bg(x1, y));
+    let inside = (y0..=y1)
+        .flat_map(|y| (x0..=x1).map(move |x| (x, y)))
+        .filter(|&(x, y)| !is_bg(x, y))
+        .count();
+    (border, inside)
+}
+
+/// Opening the texture panel at 1280 × 800 leaves the 3D view at least half the window's
+/// width, with the whole model in it (nothing drawn on the view's border), for the
+/// built-in scene and for ToyCar (a wide, flat model) when the shared assets are there;
+/// so does a portrait window (a view far narrower than tall, which must move the
+/// eye back to keep the model in).
+#[test]
+fn the_texture_panel_leaves_half_the_window_to_the_3d_view_and_the_model_in_it() {
+    let settings = Settings {
+        texture_panel: true,
+        ..Default::default()
+    };
+    let mut files = vec![None];
+    if let Some(dir) = tbn_test_assets::dir_or_skip() {
+        files.push(Some(dir.join("ToyCar/glTF/ToyCar.gltf")));
+    }
+    for (w, h) in [(1280.0, 800.0), (1280.0, 1400.0)] {
+        let Some(mut harness) = harness(Loaded::builtin(), settings.clone(), w, h) else {
+            return;
+        };
+        for file in &files {
+            if let Some(path) = file {
+                let ctx = harness.ctx.clone();
+                harness.state_mut().open(path, &ctx);
+            }
+            settle(&mut harness);
+            assert_eq!(harness.state().error(), None);
+            let name = format!("{} at {w}x{h}", harness.state().title());
+            let view = harness.get_by_label("3D view").rect();
+            eprintln!("{name}: 3D view {view:?}, {} wide", view.width());
+            assert!(view.width() >= w / 2.0, "{name}: the 3D view is {view:?}");
+            let (border_clear, inside) = model_in_view(&mut harness, 1);
+            assert!(border_clear, "{name}: the model reaches the view's edge");
+            assert!(inside > 10_000, "{name}: only {inside} model pixels");
+        }
+    }
 }

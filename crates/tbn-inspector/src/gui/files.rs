@@ -245,11 +245,13 @@ impl Inspector {
         });
         ui.horizontal(|ui| {
             let label = ui.label("Path");
+            // Narrower in a narrow panel, leaving room for the button beside it.
+            let width = (ui.available_width() - 80.0).clamp(60.0, 180.0);
             let edit = ui
                 .add(
                     egui::TextEdit::singleline(&mut self.open_path)
                         .hint_text(".gltf/.glb/.obj")
-                        .desired_width(180.0),
+                        .desired_width(width),
                 )
                 .labelled_by(label.id);
             let enter = edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));

@@ -68,6 +68,53 @@ pub struct Launch {
     pub texture_panel: bool,
 }
 
+/// The 3D view keeps at least this share of the window's width; the side panels share the
+/// rest, so opening the texture panel cannot squeeze the model out of sight.
+const VIEW_SHARE: f32 = 0.5;
+
+/// The side panels' preferred widths, points: controls and texture panel.
+const PREFERRED: (f32, f32) = (330.0, 400.0);
+
+/// The texture panel's narrowest start, points: its rows of buttons and sliders fit.
+const TEXTURE_MIN: f32 = 240.0;
+
+/// The widths the side panels may take, in points.
+#[derive(Debug)]
+struct SideWidths {
+    /// The left (controls) panel's range; it starts at the bottom of it.
+    left: egui::Rangef,
+    /// What both side panels may take together.
+    both: f32,
+}
+
+impl SideWidths {
+    /// Widths for panels that may take `room` points together (outer widths), with or
+    /// without the texture panel. Alone, the controls start at their preferred width and
+    /// can be dragged up to all of `room`. Beside the texture panel they keep their
+    /// preferred width where the texture panel keeps [`TEXTURE_MIN`] and shrink where it
+    /// would not; the texture panel takes the rest, from its own preferred width up. The
+    /// maxima also stop a panel from growing with transient content (a progress line on
+    /// the first frames).
+    fn new(room: f32, texture_panel: bool) -> Self {
+        // A point less, for the rounding of the panels' edges to the pixel grid.
+        let both = (room - 1.0).max(0.0);
+        let left = if texture_panel {
+            let fixed = PREFERRED.0.min(both - TEXTURE_MIN.min(both));
+            egui::Rangef::new(fixed, fixed)
+        } else {
+            egui::Rangef::new(PREFERRED.0.min(both), both)
+        };
+        SideWidths { left, both }
+    }
+
+    /// The texture panel's range beside a left panel `left` points wide; it starts at the
+    /// bottom of it.
+    fn right(&self, left: f32) -> egui::Rangef {
+        let rest = (self.both - left).max(0.0);
+        egui::Rangef::new(PREFERRED.1.min(rest), rest)
+    }
+}
+
 /// A background load: the asset, or why it could not be read.
 type LoadJob = Job<Result<Loaded, String>>;
 
@@ -243,8 +290,6 @@ impl Inspector {
                 _ => self.open(&path, &ctx),
             }
         }
-        // Minimum widths keep the layout from following transient content (a progress
-        // line) on the first frames; both panels can be dragged wider.
         let style = ui.style().clone();
         let (side, central) = if self.host_clears {
             (
@@ -257,9 +302,16 @@ impl Inspector {
                 egui::Frame::central_panel(&style),
             )
         };
-        egui::Panel::left("controls")
-            .default_size(330.0)
-            .min_size(330.0)
+        // The room the panels share: what `ui` offers, less the view's share of the whole
+        // window and the central panel's margins.
+        let window = ui.ctx().content_rect().width();
+        let widths = SideWidths::new(
+            ui.available_width() - window * VIEW_SHARE - central.total_margin().sum().x,
+            self.settings.texture_panel,
+        );
+        let left = egui::Panel::left("controls")
+            .default_size(widths.left.min)
+            .size_range(widths.left)
             .frame(side)
             .show(ui, |ui| {
                 egui::ScrollArea::vertical()
@@ -271,9 +323,10 @@ impl Inspector {
             self.panel.cancel();
         }
         if self.settings.texture_panel {
+            let right = widths.right(left.response.rect.width());
             egui::Panel::right("texture")
-                .default_size(400.0)
-                .min_size(400.0)
+                .default_size(right.min)
+                .size_range(right)
                 .frame(side)
                 .show(ui, |ui| self.texture_ui(ui));
         }
@@ -291,5 +344,40 @@ impl Inspector {
         if self.busy() {
             ctx.request_repaint_after(std::time::Duration::from_millis(30));
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_side_panels_leave_the_view_its_share() {
+        for room in [0.0, 100.0, 400.0, 624.0, 730.0, 1500.0] {
+            for texture in [false, true] {
+                let w = SideWidths::new(room, texture);
+                assert!(
+                    w.left.min <= w.left.max && w.left.max <= room,
+                    "{room} {w:?}"
+                );
+                assert!(w.left.min <= 330.0);
+                if texture {
+                    // Whatever width the controls are dragged to.
+                    for left in [w.left.min, w.left.max] {
+                        let right = w.right(left);
+                        assert!(left + right.max <= room, "{room} {w:?} {right:?}");
+                        assert!(right.min <= right.max);
+                    }
+                }
+            }
+        }
+        // With room for both, both get their preferred widths; with less, the controls
+        // keep theirs while the texture panel keeps its minimum.
+        let w = SideWidths::new(731.0, true);
+        assert_eq!((w.left.min, w.right(w.left.min).min), (330.0, 400.0));
+        let w = SideWidths::new(624.0, true);
+        assert_eq!((w.left.min, w.right(w.left.min).min), (330.0, 293.0));
+        let w = SideWidths::new(500.0, true);
+        assert_eq!((w.left.min, w.right(w.left.min).min), (259.0, 240.0));
     }
 }

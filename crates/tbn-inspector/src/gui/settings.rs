@@ -50,7 +50,7 @@ pub struct Settings {
     pub texture_panel: bool,
     /// Show the base colour instead of the normal map in the texture panel.
     pub texture_base_colour: bool,
-    /// Texture panel zoom (1 = fit 360 points).
+    /// Texture panel zoom (1 = the whole image in 360 points, or in a narrower panel).
     pub texture_zoom: f32,
     /// Draw the decoded normal of each texel as an arrow when zoomed in enough.
     pub texel_arrows: bool,

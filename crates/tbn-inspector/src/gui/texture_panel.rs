@@ -60,6 +60,23 @@ impl TexturePanel {
     }
 }
 
+/// The longest text [`texel_text`] writes, to make room for it.
+const LONGEST_HOVER: &str = "texel (8191, 8191): rgb (255, 255, 255)\ndecoded (-1.000, -1.000, -1.000), \
+                             length 1.732 before normalising, 180.0° from +Z";
+
+/// The height of `text` in body type wrapped to `ui`'s width, points.
+fn wrapped_height(ui: &egui::Ui, text: &str) -> f32 {
+    egui::WidgetText::from(text)
+        .into_galley(
+            ui,
+            Some(egui::TextWrapMode::Wrap),
+            ui.available_width(),
+            egui::TextStyle::Body,
+        )
+        .size()
+        .y
+}
+
 /// Texels must be at least this many points wide to get an arrow.
 const ARROW_TEXEL_POINTS: f32 = 12.0;
 
@@ -195,14 +212,20 @@ impl Inspector {
         let flip_green = self.settings.flip_green;
         // The viewport: drag to pan, wheel (or ctrl + wheel, or a pinch) to zoom around the
         // pointer, so the texel under it stays put.
+        // Below it: the hover text (at its longest) and the legend, as they wrap here.
+        let below = wrapped_height(ui, LONGEST_HOVER)
+            + wrapped_height(ui, uv_overlay::LEGEND)
+            + 2.0 * ui.spacing().item_spacing.y;
         let view_size = egui::vec2(
             ui.available_width(),
-            (ui.available_height() - 90.0).max(120.0),
+            (ui.available_height() - below).max(120.0),
         );
         let (viewport, response) = ui.allocate_exact_size(view_size, egui::Sense::click_and_drag());
         response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Image, true, "texture"));
         self.pan_and_zoom(ui, &response, viewport);
-        let size = egui::vec2(w, h) * self.settings.texture_zoom.max(0.1) * (360.0 / w.max(h));
+        // Zoom 1 fits the image in 360 points, or in a narrower panel's width.
+        let fit = viewport.width().clamp(1.0, 360.0) / w.max(h);
+        let size = egui::vec2(w, h) * self.settings.texture_zoom.max(0.1) * fit;
         // Keep some of the image in view.
         let most = (size - egui::vec2(32.0, 32.0)).max(egui::Vec2::ZERO);
         let least = (egui::vec2(32.0, 32.0) - viewport.size()).min(most);

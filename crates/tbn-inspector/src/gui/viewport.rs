@@ -90,11 +90,26 @@ impl Default for Orbit {
 }
 
 impl Orbit {
-    /// The camera for a scene with bounds `scene`; near and far always enclose the whole
-    /// scene, also when the orbit is focused on a few triangles.
-    pub(crate) fn camera(&self, scene: Bounds) -> Camera {
+    /// The camera for a scene with bounds `scene`, seen in a view of aspect `aspect`
+    /// (width / height); near and far always enclose the whole scene, also when the orbit
+    /// is focused on a few triangles.
+    ///
+    /// `distance` is measured for the vertical field of view; a view narrower than it is
+    /// tall moves the eye back by the ratio of the sines of the half-angles, so the focus's
+    /// bounding sphere keeps the margin it has vertically in a wide view: a view made
+    /// narrow (the texture panel opened, the window resized) keeps the model in sight.
+    pub(crate) fn camera(&self, scene: Bounds, aspect: f32) -> Camera {
         let focus = self.focus.unwrap_or(scene);
         let mut c = Camera::orbit(focus, self.yaw, self.pitch, self.distance);
+        if let tbn_render::Projection::Perspective { fov_y } = c.projection
+            && aspect > 0.0
+            && aspect < 1.0
+        {
+            let half_y = fov_y * 0.5;
+            let half_x = (half_y.tan() * aspect).atan();
+            let back = half_y.sin() / half_x.sin();
+            c.eye = c.target + (c.eye - c.target) * back;
+        }
         c.eye += self.pan;
         c.target += self.pan;
         let d = (c.eye - scene.center()).length();
@@ -278,7 +293,7 @@ impl Inspector {
         if live_compare {
             resized |= fit_target(&mut vp.flat, blit::Slot::Flat, &vp.renderer, state, w, h);
         }
-        let camera = self.orbit.camera(gpu.bounds);
+        let camera = self.orbit.camera(gpu.bounds, w as f32 / h as f32);
         let options = RenderOptions {
             // The live comparison renders both halves full size and splits them on screen.
             view: if live_compare { View::Lit } else { view },
@@ -483,6 +498,32 @@ mod tests {
     use super::*;
 
     #[test]
+    fn the_focus_fits_however_narrow_the_view() {
+        let focus = Bounds {
+            min: Vec3::new(-3.0, 0.0, -1.0),
+            max: Vec3::new(5.0, 1.0, 2.0),
+        };
+        let orbit = Orbit::default();
+        let r = focus.radius();
+        let fov_y = 45f32.to_radians();
+        for aspect in [0.2, 0.5, 0.8, 1.0, 1.6, 3.0] {
+            let c = orbit.camera(focus, aspect);
+            let d = (c.eye - focus.center()).length();
+            // The narrower half-angle of the frustum.
+            let half_y = fov_y * 0.5;
+            let half = half_y.min((half_y.tan() * aspect).atan());
+            // The bounding sphere is inside when every side plane is at least r away from
+            // its centre, with the vertical margin of the default distance.
+            let margin = orbit.distance * half_y.sin();
+            assert!(
+                d * half.sin() >= r * margin * (1.0 - 1e-5),
+                "aspect {aspect}: {d} from the centre, radius {r}"
+            );
+            assert!(margin > 1.0);
+        }
+    }
+
+    #[test]
     fn a_focused_camera_still_sees_the_whole_scene_in_depth() {
         let scene = Bounds {
             min: Vec3::splat(-10.0),
@@ -496,7 +537,7 @@ mod tests {
             focus: Some(small),
             ..Default::default()
         };
-        let c = orbit.camera(scene);
+        let c = orbit.camera(scene, 2.0);
         assert!((c.target - small.center()).length() < 1e-6);
         let d = (c.eye - scene.center()).length();
         assert!(c.near <= (d - scene.radius()).max(c.near) && c.far >= d + scene.radius() - 1e-3);
