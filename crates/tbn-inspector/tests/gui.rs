@@ -156,27 +156,30 @@ fn choosing_a_view_and_toggling_lines_by_label() {
     assert_eq!(h.state().error(), None);
 }
 
-#[test]
-fn picking_a_vertex_fills_the_panel() {
-    let Some(mut h) = harness(Loaded::builtin(), Settings::default(), 1000.0, 800.0) else {
-        return;
-    };
-    settle(&mut h);
-    assert!(
-        h.query_by_label("Click the model to pick a vertex.")
-            .is_some()
-    );
-    // The middle of the view: the default camera looks at the torus's ring there.
-    let view = h.get_by_label("3D view").rect();
-    let at = view.center() + egui::vec2(view.width() * 0.18, 0.0);
+/// Clicks at `at` (a press and a release there, as a user's click).
+fn click_at(h: &mut Harness<'_, Inspector>, at: egui::Pos2) {
     h.hover_at(at);
     h.drag_at(at);
     h.step();
     h.drop_at(at);
+    settle(h);
+}
+
+#[test]
+fn picking_a_vertex_shows_its_details_over_the_view() {
+    let Some(mut h) = harness(Loaded::builtin(), Settings::default(), 1000.0, 800.0) else {
+        return;
+    };
     settle(&mut h);
+    assert!(h.query_by_label("Picked vertex").is_none());
+    // The middle of the view: the default camera looks at the torus's ring there.
+    let view = h.get_by_label("3D view").rect();
+    let at = view.center() + egui::vec2(view.width() * 0.18, 0.0);
+    click_at(&mut h, at);
     let lines = h.state().picked_lines();
     assert!(!lines.is_empty(), "nothing picked at {at:?} in {view:?}");
     assert!(lines[0].starts_with("mesh "), "{lines:?}");
+    assert!(h.query_by_label("Picked vertex").is_some(), "no window");
     for prefix in [
         "position",
         "normal",
@@ -190,8 +193,22 @@ fn picking_a_vertex_fills_the_panel() {
             "no {prefix} in {lines:?}"
         );
     }
-    // The panel shows the same lines.
-    assert!(h.query_by_label_contains("MikkTSpace T").is_some());
+    // Every line is shown where it is seen: inside the window's visible area, over the
+    // 3D view (in the left panel they sat below its fold, at y > 800).
+    let screen = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(1000.0, 800.0));
+    let view = h.get_by_label("3D view").rect();
+    for line in &lines {
+        let shown = h.get_by_label(line).rect();
+        assert!(
+            screen.contains_rect(shown) && view.contains_rect(shown),
+            "{line:?} is at {shown:?}, the view is {view:?}"
+        );
+    }
+    // Closing the window drops the pick (and its outline).
+    h.get_by_label("Close window").click();
+    settle(&mut h);
+    assert!(h.state().picked_lines().is_empty());
+    assert!(h.query_by_label("Picked vertex").is_none());
 }
 
 #[test]

@@ -1,5 +1,5 @@
 //! The left panel's controls: file, view, conventions, back faces, T/B/N lines, the method
-//! comparison, the picked vertex and the diagnostics.
+//! comparison and the diagnostics (the picked vertex has a window over the 3D view).
 
 use eframe::egui;
 use tbn_render::View;
@@ -76,28 +76,6 @@ impl Inspector {
         }
         ui.separator();
         self.comparison_ui(ui);
-        ui.separator();
-        ui.heading("Picked vertex");
-        match &self.pick {
-            None => {
-                ui.label("Click the model to pick a vertex.");
-            }
-            Some(p) => {
-                if let Some(label) = self.pick_job.label() {
-                    ui.horizontal(|ui| {
-                        ui.spinner();
-                        ui.label(label);
-                    });
-                }
-                for (text, warn) in &p.lines {
-                    if *warn {
-                        ui.colored_label(egui::Color32::from_rgb(230, 180, 60), text);
-                    } else {
-                        ui.label(text);
-                    }
-                }
-            }
-        }
         ui.separator();
         self.diagnostics_ui(ui);
     }

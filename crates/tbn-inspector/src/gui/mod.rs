@@ -1,9 +1,10 @@
 //! The interactive inspector: eframe with the wgpu renderer; the 3D view is drawn by
 //! `tbn-render` into its own targets on egui's device and composited as an egui image.
 //!
-//! Panels: controls (file, view, conventions, T/B/N lines), the method comparison, the
-//! picked vertex and the diagnostics on the left; the texture panel (normal map or base
-//! colour with the UV layout) on the right; the viewport in the middle. Loading, upload
+//! Panels: controls (file, view, conventions, T/B/N lines), the method comparison and the
+//! diagnostics on the left; the texture panel (normal map or base colour with the UV
+//! layout) on the right; the viewport in the middle, with the picked vertex's details in a
+//! window over it. Loading, upload
 //! preparation, comparisons and texture decoding run on background threads with a
 //! progress line; errors are shown in the window, never as a panic. Settings and recent
 //! files persist in eframe's storage.
@@ -19,6 +20,7 @@ mod diagnostics_panel;
 mod files;
 mod jobs;
 mod loaded;
+mod pick_window;
 mod picking;
 mod settings;
 mod texture_panel;

@@ -254,6 +254,7 @@ impl Inspector {
         let view_proj = camera.projection(rect.width() / rect.height().max(1.0)) * camera.view();
         self.outline_3d(ui, rect, view_proj);
         self.input_3d(ui, &response, &camera, view_proj);
+        self.pick_window(ui.ctx(), rect);
     }
 
     /// Renders the 3D view into its targets when something it depends on changed; the
