@@ -8,6 +8,7 @@ mod fix;
 mod walk;
 
 mod render;
+mod runtime_dir;
 mod tangents;
 
 use std::path::PathBuf;
@@ -105,6 +106,8 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    // Before any thread starts: quiets Mesa's probe for a Wayland compositor (see the module).
+    let _runtime_dir = runtime_dir::ensure();
     let cli = Cli::parse();
     let mut out = std::io::stdout().lock();
     let Some(command) = cli.command else {

@@ -327,6 +327,26 @@ fn screenshot_under_xvfb_is_not_blank() {
     }
 }
 
+/// Started without `XDG_RUNTIME_DIR` (a container, ssh), `tbn render` says nothing about
+/// it: Mesa's device-selection layer, where installed, made libwayland print "error:
+/// XDG_RUNTIME_DIR is invalid or not set in the environment." twice per run.
+#[test]
+fn render_without_a_runtime_dir_prints_no_wayland_error() {
+    let out = scratch("runtime-dir").join("r.png");
+    let _ = std::fs::remove_file(&out);
+    let o = Command::new(env!("CARGO_BIN_EXE_tbn"))
+        .args(["render", "--size", "32x32", "--out"])
+        .arg(&out)
+        .env_remove("XDG_RUNTIME_DIR")
+        .env_remove("NODEVICE_SELECT")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .expect("tbn runs");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(!stderr.contains("XDG_RUNTIME_DIR"), "{stderr}");
+}
+
 /// The mean absolute difference, per channel, of two same-sized PNGs (in 1/255).
 fn mean_difference(a: &Path, b: &Path) -> f64 {
     let a = image::open(a).expect("a PNG").to_rgb8();
