@@ -106,9 +106,10 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    // Before any thread starts: quiets Mesa's probe for a Wayland compositor (see the module).
-    let _runtime_dir = runtime_dir::ensure();
     let cli = Cli::parse();
+    // Before any thread starts (and after clap, which exits without running destructors on
+    // --help or a bad argument): quiets Mesa's probe for a Wayland compositor.
+    let _runtime_dir = runtime_dir::ensure();
     let mut out = std::io::stdout().lock();
     let Some(command) = cli.command else {
         let result = render::parse_size(&cli.size).and_then(|size| {

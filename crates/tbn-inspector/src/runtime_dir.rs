@@ -15,7 +15,8 @@
 
 use std::path::PathBuf;
 
-/// The runtime directory made for this process; removed when dropped.
+/// The runtime directory made for this process; removed when dropped (a process killed,
+/// or ended by `std::process::exit`, leaves it behind, empty).
 pub(crate) struct RuntimeDir(PathBuf);
 
 impl Drop for RuntimeDir {

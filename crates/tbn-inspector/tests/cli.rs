@@ -329,22 +329,35 @@ fn screenshot_under_xvfb_is_not_blank() {
 
 /// Started without `XDG_RUNTIME_DIR` (a container, ssh), `tbn render` says nothing about
 /// it: Mesa's device-selection layer, where installed, made libwayland print "error:
-/// XDG_RUNTIME_DIR is invalid or not set in the environment." twice per run.
+/// XDG_RUNTIME_DIR is invalid or not set in the environment." twice per run. The private
+/// directory made for it is gone afterwards, also after `--help` (clap exits at once).
 #[test]
-fn render_without_a_runtime_dir_prints_no_wayland_error() {
+fn render_without_a_runtime_dir_prints_no_wayland_error_and_leaves_nothing() {
     let out = scratch("runtime-dir").join("r.png");
     let _ = std::fs::remove_file(&out);
-    let o = Command::new(env!("CARGO_BIN_EXE_tbn"))
-        .args(["render", "--size", "32x32", "--out"])
-        .arg(&out)
-        .env_remove("XDG_RUNTIME_DIR")
-        .env_remove("NODEVICE_SELECT")
-        .env_remove("WAYLAND_DISPLAY")
-        .output()
-        .expect("tbn runs");
-    let stderr = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.success(), "{stderr}");
-    assert!(!stderr.contains("XDG_RUNTIME_DIR"), "{stderr}");
+    let help = ["--help"].map(String::from).to_vec();
+    let render = ["render", "--size", "32x32", "--out"]
+        .map(String::from)
+        .into_iter()
+        .chain([out.display().to_string()])
+        .collect();
+    for args in [help, render] {
+        let child = Command::new(env!("CARGO_BIN_EXE_tbn"))
+            .args(&args)
+            .env_remove("XDG_RUNTIME_DIR")
+            .env_remove("NODEVICE_SELECT")
+            .env_remove("WAYLAND_DISPLAY")
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .expect("tbn runs");
+        let left = std::env::temp_dir().join(format!("tbn-runtime-{}-0", child.id()));
+        let o = child.wait_with_output().expect("tbn ends");
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.success(), "{args:?}: {stderr}");
+        assert!(!stderr.contains("XDG_RUNTIME_DIR"), "{args:?}: {stderr}");
+        assert!(!left.exists(), "{args:?} left {}", left.display());
+    }
 }
 
 /// The mean absolute difference, per channel, of two same-sized PNGs (in 1/255).
