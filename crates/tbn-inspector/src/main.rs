@@ -8,6 +8,7 @@ mod fix;
 mod walk;
 
 mod render;
+mod runtime_dir;
 mod seams;
 mod tangents;
 
@@ -117,6 +118,9 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // Before any thread starts (and after clap, which exits without running destructors on
+    // --help or a bad argument): quiets Mesa's probe for a Wayland compositor.
+    let _runtime_dir = runtime_dir::ensure();
     let mut out = std::io::stdout().lock();
     let Some(command) = cli.command else {
         let result = render::parse_size(&cli.size).and_then(|size| {
