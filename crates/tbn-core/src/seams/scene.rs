@@ -176,8 +176,12 @@ pub fn finding(report: &SeamReport) -> Option<Finding> {
         severity: Severity::Warning,
         code: "visible-seams",
         message: format!(
-            "{} UV seam chains shade with a visible jump (p95 ≥ {}°); the worst jumps by {:.1}° (p95){cause}; see `tbn seams`",
-            visible.len(),
+            "{} with a visible jump (p95 ≥ {}°); the worst jumps by {:.1}° (p95){cause}; see `tbn seams`",
+            if visible.len() == 1 {
+                "1 UV seam chain shades".to_owned()
+            } else {
+                format!("{} UV seam chains shade", visible.len())
+            },
             report.visible_deg,
             worst.jump.p95_deg,
         ),
