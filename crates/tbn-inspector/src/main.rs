@@ -49,6 +49,12 @@ struct Cli {
     /// Start with the texture panel (normal map with the UV layout) open.
     #[arg(long)]
     texture_panel: bool,
+    /// Start with the seam doctor on (seams coloured by their shading jump, ranked).
+    #[arg(long)]
+    seams: bool,
+    /// With the seam doctor on, select (and frame) the chain of this rank, 1 = the first.
+    #[arg(long, value_name = "RANK")]
+    seam_chain: Option<usize>,
     /// Render N frames as fast as possible, print the time per frame and exit.
     #[arg(long, value_name = "N")]
     bench_frames: Option<u32>,
@@ -132,6 +138,8 @@ fn main() -> ExitCode {
                 lines: cli.lines,
                 bench_frames: cli.bench_frames,
                 texture_panel: cli.texture_panel,
+                seams: cli.seams || cli.seam_chain.is_some(),
+                seam_chain: cli.seam_chain,
             })
         });
         return match result {

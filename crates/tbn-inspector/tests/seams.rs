@@ -97,6 +97,27 @@ fn toycar_ranks_its_chains_with_causes_in_text_and_json() {
         "{text}"
     );
     assert!(text.contains("cause: "), "{text}");
+    // The Fabric's visible mirror chain runs round the one triangle `tbn check` finds
+    // flipped (11518): no change of tangents, green, V, normals or texels removes its
+    // jump, and the flipped triangle is named.
+    let all = json(&tbn(&["seams", "--json", "--top", "10000", file], &dir));
+    let fabric: Vec<&Value> = all["ranking"]
+        .as_array()
+        .expect("ranking")
+        .iter()
+        .filter(|r| r["name"] == "Fabric" && r["chain"]["cause"].is_string())
+        .collect();
+    assert_eq!(fabric.len(), 1, "{fabric:?}");
+    let chain = &fabric[0]["chain"];
+    assert_eq!(chain["cause"], "flipped-uv-triangle");
+    let triangles: Vec<u64> = chain["edges"]
+        .as_array()
+        .expect("edges")
+        .iter()
+        .flat_map(|e| e["triangles"].as_array().cloned().unwrap_or_default())
+        .filter_map(|t| t.as_u64())
+        .collect();
+    assert!(triangles.contains(&11518), "{triangles:?}");
     // `tbn check` carries the finding on the primitives `tbn seams` finds visible.
     let check = json(&tbn(&["check", "--json", file], &dir));
     let findings = check["files"][0]["primitives"]

@@ -24,6 +24,11 @@ pub enum Cause {
     /// texture itself is discontinuous (missing bake padding, mip bleeding, a shifted
     /// island).
     Texture,
+    /// No change removes the jump, and a triangle of the chain has the opposite UV
+    /// orientation of all its UV-continuous neighbours (a flipped UV triangle, as `tbn
+    /// check` finds them): its map reads from the wrong side, and no frame can agree with
+    /// both of its neighbours.
+    FlippedUvTriangle,
     /// No single change removes at least half of the jump.
     Unexplained,
 }
@@ -47,6 +52,7 @@ impl Cause {
             Cause::UvOrigin => "uv-origin",
             Cause::SplitNormals => "split-normals",
             Cause::Texture => "texture",
+            Cause::FlippedUvTriangle => "flipped-uv-triangle",
             Cause::Unexplained => "unexplained",
         }
     }
@@ -60,6 +66,7 @@ impl Cause {
             Cause::UvOrigin => "the tangents were made for the other V",
             Cause::SplitNormals => "the normals are split here (hard edge)",
             Cause::Texture => "the texture itself is discontinuous: bake padding or mip bleeding",
+            Cause::FlippedUvTriangle => "a UV triangle here is flipped against its neighbours",
             Cause::Unexplained => "no single change removes it",
         }
     }
@@ -73,6 +80,7 @@ impl Cause {
             Cause::UvOrigin => "generate tangents for the other UV origin",
             Cause::SplitNormals => "bake with the split normals, or smooth them",
             Cause::Texture => "re-bake with more padding",
+            Cause::FlippedUvTriangle => "unflip the triangle's UVs, then re-bake",
             Cause::Unexplained => "inspect the texels and frames on both sides",
         }
     }

@@ -322,6 +322,16 @@ pub fn measure(input: &SeamInput<'_>, options: &SeamOptions) -> Result<SeamRepor
         .collect();
     chains.sort_by(|a, b| rank(&a.0, &b.0, options.visible_deg));
     diagnose(&ctx, &mut chains, in_use, options)?;
+    // What no change explains, a flipped UV triangle on the chain does.
+    for (c, _) in &mut chains {
+        if c.cause == Some(Cause::Unexplained)
+            && c.triangles()
+                .iter()
+                .any(|t| layout.flipped.binary_search(t).is_ok())
+        {
+            c.cause = Some(Cause::FlippedUvTriangle);
+        }
+    }
     let chains = chains.into_iter().map(|(c, _)| c).collect();
     Ok(SeamReport {
         chains,
@@ -549,7 +559,7 @@ fn diagnose(
             weld_normals: true,
             ..in_use
         },
-        Cause::Texture | Cause::Unexplained => Scenario {
+        Cause::Texture | Cause::FlippedUvTriangle | Cause::Unexplained => Scenario {
             carry_texels: true,
             ..in_use
         },

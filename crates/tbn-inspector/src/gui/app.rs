@@ -115,6 +115,7 @@ pub fn run(launch: Launch) -> anyhow::Result<u8> {
     let app_bench_result = bench_result.clone();
     let bench = launch.bench_frames.map(|n| (n.max(1), 0, None));
     let (view, lines, texture_panel) = (launch.view, launch.lines, launch.texture_panel);
+    let (seams, seam_chain) = (launch.seams, launch.seam_chain);
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_inner_size([launch.size.0 as f32, launch.size.1 as f32])
@@ -145,7 +146,13 @@ pub fn run(launch: Launch) -> anyhow::Result<u8> {
             if texture_panel {
                 settings.texture_panel = true;
             }
+            if seams {
+                settings.seams = true;
+            }
             let mut inspector = Inspector::new(loaded, settings);
+            if let Some(rank) = seam_chain {
+                inspector.select_seam_chain(rank);
+            }
             inspector.set_host_clears(true);
             Ok(Box::new(App {
                 inspector,

@@ -1,5 +1,5 @@
 //! The left panel's controls: file, view, conventions, back faces, T/B/N lines, the method
-//! comparison and the diagnostics (the picked vertex has a window over the 3D view).
+//! comparison, the seam doctor and the diagnostics (the picked vertex has a window over the 3D view).
 
 use eframe::egui;
 use tbn_render::View;
@@ -76,6 +76,8 @@ impl Inspector {
         }
         ui.separator();
         self.comparison_ui(ui);
+        ui.separator();
+        self.seams_ui(ui);
         ui.separator();
         self.diagnostics_ui(ui);
     }

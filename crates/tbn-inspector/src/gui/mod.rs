@@ -22,6 +22,8 @@ mod jobs;
 mod loaded;
 mod pick_window;
 mod picking;
+mod seams_panel;
+mod seams_window;
 mod settings;
 mod texture_panel;
 mod uv_overlay;
@@ -68,6 +70,11 @@ pub struct Launch {
     pub bench_frames: Option<u32>,
     /// Open the texture panel.
     pub texture_panel: bool,
+    /// Turn the seam doctor on.
+    pub seams: bool,
+    /// Once the seams are measured, select the chain of this rank (1 = the first) and
+    /// frame it.
+    pub seam_chain: Option<usize>,
 }
 
 /// The 3D view keeps at least this share of the window's width; the side panels share the
@@ -154,6 +161,13 @@ pub struct Inspector {
     cmp_result: Option<(ComparisonKey, Vec<ComparisonRow>)>,
     /// The texture panel's state.
     panel: TexturePanel,
+    /// The seam doctor's measure in the background, the last one finished, and the chain
+    /// clicked.
+    seams_job: KeyedJob<seams_panel::SeamsKey, seams_panel::Seams>,
+    seams: Option<seams_panel::Seams>,
+    seam_selected: Option<seams_panel::ChainId>,
+    /// The rank of the chain to select once the seams are measured.
+    seam_pending: Option<usize>,
     /// Loading a file, or re-reading the scene's UVs (then with the generation it started
     /// from: a result for an older scene is dropped).
     load_job: Option<(Option<u64>, LoadJob)>,
@@ -190,6 +204,10 @@ impl Inspector {
             cmp_job: KeyedJob::default(),
             cmp_result: None,
             panel: TexturePanel::default(),
+            seams_job: KeyedJob::default(),
+            seams: None,
+            seam_selected: None,
+            seam_pending: None,
             load_job: None,
             dialog_job: None,
             open_path: String::new(),
@@ -239,6 +257,8 @@ impl Inspector {
     pub fn busy(&self) -> bool {
         self.load_job.is_some()
             || self.cmp_job.is_running()
+            || self.seams_job.is_running()
+            || self.seams_pending()
             || self.panel.busy()
             || self.dialog_job.is_some()
             || self.pick_job.is_running()
@@ -252,6 +272,7 @@ impl Inspector {
     /// Takes finished background results.
     fn poll_jobs(&mut self, ctx: &egui::Context) {
         self.poll_files(ctx);
+        self.update_seams(ctx);
         match self.pick_job.poll() {
             Outcome::Nothing => {}
             // Unless another click came meanwhile.

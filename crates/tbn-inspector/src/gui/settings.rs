@@ -65,6 +65,11 @@ pub struct Settings {
     /// Comparison reference B.
     #[serde(with = "method_by_name")]
     pub cmp_b: TangentMethod,
+    /// The seam doctor is on: seams measured, ranked and coloured by their jump.
+    pub seams: bool,
+    /// The tangents the seam doctor measures (`None`: the tangents as loaded).
+    #[serde(with = "optional_method_by_name")]
+    pub seams_method: Option<TangentMethod>,
     /// Recently opened files, newest first.
     pub recent: Vec<PathBuf>,
 }
@@ -94,6 +99,8 @@ impl Default for Settings {
             split: 0.5,
             cmp_a: None,
             cmp_b: TangentMethod::MikkTSpace,
+            seams: false,
+            seams_method: None,
             recent: Vec::new(),
         }
     }

@@ -249,7 +249,9 @@ impl Inspector {
             .get(choice.mesh)
             .and_then(|m| m.primitives.get(choice.slot))
         {
+            let seams = self.seam_uv_segments(choice.mesh, choice.slot);
             let layout = Layout {
+                seams: &seams,
                 primitive: &mp.primitive,
                 material: self.scene.material_of(&mp.primitive),
                 diagnostics: self

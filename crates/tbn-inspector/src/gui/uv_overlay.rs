@@ -220,6 +220,8 @@ pub(crate) struct Layout<'a> {
     pub(crate) hints: Option<&'a NormalMapHints>,
     /// The rasterised layout of a large primitive.
     pub(crate) overlay: Option<&'a egui::TextureHandle>,
+    /// The seam doctor's edges, coloured by their jump (both sides), drawn on top.
+    pub(crate) seams: &'a [super::seams_panel::UvSegment],
 }
 
 fn colour(c: Rgba) -> egui::Color32 {
@@ -277,6 +279,12 @@ pub(crate) fn paint(
             if let Some(d) = layout.diagnostics {
                 tris.seams(painter, &d.seam_edges);
             }
+        }
+    }
+    for &(a, b, c, width) in layout.seams {
+        let (a, b) = (tris.screen(a), tris.screen(b));
+        if egui::Rect::from_two_pos(a, b).intersects(tris.visible) {
+            painter.line_segment([a, b], egui::Stroke::new(width, c));
         }
     }
     if let Some(pick) = layout.pick {

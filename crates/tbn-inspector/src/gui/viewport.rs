@@ -157,7 +157,7 @@ fn waiting(ui: &mut egui::Ui, failed: bool, job: Option<String>) {
 }
 
 /// Projects a world point to the screen rectangle; `None` behind the camera.
-fn project(view_proj: Mat4, rect: egui::Rect, p: Vec3) -> Option<egui::Pos2> {
+pub(crate) fn project(view_proj: Mat4, rect: egui::Rect, p: Vec3) -> Option<egui::Pos2> {
     let clip = view_proj * p.extend(1.0);
     if clip.w <= 0.0 {
         return None;
@@ -176,8 +176,15 @@ impl Inspector {
         UploadKey {
             generation: self.generation,
             all_tangents: self.settings.view.needs_tangents() || self.settings.lines_on,
-            // The method-diff view draws A against B; the other views the tangents as loaded.
-            method: if diff { self.settings.cmp_a } else { None },
+            // The method-diff view draws A against B; with the seam doctor on, the tangents
+            // it measures; otherwise the tangents as loaded.
+            method: if diff {
+                self.settings.cmp_a
+            } else if self.settings.seams {
+                self.settings.seams_method
+            } else {
+                None
+            },
             diff_against: diff.then_some(self.settings.cmp_b),
             two_channel: self.settings.two_channel,
         }
@@ -252,9 +259,11 @@ impl Inspector {
         let rect = response.rect;
         self.composite_3d(ui, rect, &options);
         let view_proj = camera.projection(rect.width() / rect.height().max(1.0)) * camera.view();
+        self.seams_3d(ui, rect, view_proj, camera.eye);
         self.outline_3d(ui, rect, view_proj);
         self.input_3d(ui, &response, &camera, view_proj);
         self.pick_window(ui.ctx(), rect);
+        self.seams_window(ui.ctx(), rect);
     }
 
     /// Renders the 3D view into its targets when something it depends on changed; the
