@@ -17,7 +17,7 @@ use tbn_core::{
 };
 use tbn_render::{Bounds, Camera, RenderOptions, Renderer, ShadingSpace, UploadOptions, View};
 
-use common::{Window, assets, diff, png, renderer};
+use common::{Window, assets, decoded, diff, png, renderer};
 
 /// The square [−1, 1]² in z = 0 facing +Z, with `uvs` at its corners (−1,−1), (1,−1),
 /// (1, 1), (−1, 1).
@@ -86,21 +86,6 @@ fn scene_of(primitive: Primitive, format: SourceFormat, material: Material) -> S
 
 fn front_window(size: u32) -> Window {
     Window::around(Vec2::splat(-1.0), Vec2::splat(1.0), size)
-}
-
-/// sRGB byte to linear.
-fn linear(c: u8) -> f32 {
-    let c = f32::from(c) / 255.0;
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}
-
-/// The vector a debug view encoded as `v · 0.5 + 0.5` in linear light.
-fn decoded(p: Rgba<u8>) -> Vec3 {
-    Vec3::new(linear(p.0[0]), linear(p.0[1]), linear(p.0[2])) * 2.0 - Vec3::ONE
 }
 
 #[test]

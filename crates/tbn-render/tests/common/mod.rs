@@ -55,6 +55,21 @@ pub fn diff(a: &RgbaImage, b: &RgbaImage, tol: u8) -> (u8, f64, f64) {
     (max, sum as f64 / n, over as f64 / n)
 }
 
+/// sRGB byte to linear.
+pub fn linear(c: u8) -> f32 {
+    let c = f32::from(c) / 255.0;
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// The vector a debug view encoded as `v · 0.5 + 0.5` in linear light.
+pub fn decoded(p: image::Rgba<u8>) -> Vec3 {
+    Vec3::new(linear(p.0[0]), linear(p.0[1]), linear(p.0[2])) * 2.0 - Vec3::ONE
+}
+
 /// The shared third-party assets, or `None` after a notice.
 pub fn assets() -> Option<PathBuf> {
     tbn_test_assets::dir_or_skip()
