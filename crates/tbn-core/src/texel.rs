@@ -67,6 +67,71 @@ impl DecodedTexel {
     }
 }
 
+/// One mip level of a normal map from the level above (`vectors`, `width` × `height`, rows
+/// from the top): each texel the average of the decoded vectors of its 2 × 2 texels (the
+/// last row or column repeated on odd sizes), renormalised, since the average of unit
+/// vectors is shorter than unit and would darken distant surfaces; +Z where they cancel.
+/// The renderer's mips and the seam doctor's coarser levels are both made by it.
+#[must_use]
+pub fn next_mip(vectors: &[Vec3], width: u32, height: u32) -> (Vec<Vec3>, u32, u32) {
+    let (nw, nh) = ((width / 2).max(1), (height / 2).max(1));
+    let mut next = Vec::with_capacity((nw * nh) as usize);
+    for y in 0..nh {
+        for x in 0..nw {
+            let mut sum = Vec3::ZERO;
+            for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                let sx = (2 * x + dx).min(width.saturating_sub(1));
+                let sy = (2 * y + dy).min(height.saturating_sub(1));
+                sum += vectors
+                    .get((sy * width + sx) as usize)
+                    .copied()
+                    .unwrap_or(Vec3::Z);
+            }
+            next.push(sum.try_normalize().unwrap_or(Vec3::Z));
+        }
+    }
+    (next, nw, nh)
+}
+
+/// Mip level `level` of an 8-bit RGBA normal map (`width` × `height`, rows from the top)
+/// as the renderer uploads it: level 0 as it is, each further level by [`next_mip`] from
+/// the vectors decoded linearly (z rebuilt first when `two_channel`) and encoded back to
+/// 8 bits. Returns the level's width, height and RGBA8 texels; stops at 1 × 1.
+#[must_use]
+pub fn normal_mip_rgba8(
+    rgba: &[u8],
+    width: u32,
+    height: u32,
+    two_channel: bool,
+    level: u32,
+) -> (u32, u32, Vec<u8>) {
+    if level == 0 {
+        return (width, height, rgba.to_vec());
+    }
+    let mut vectors: Vec<Vec3> = rgba
+        .chunks_exact(4)
+        .map(|p| {
+            let t = DecodedTexel::from_rgb8([p[0], p[1], p[2]]);
+            if two_channel { t.two_channel() } else { t }.vector()
+        })
+        .collect();
+    let (mut w, mut h) = (width, height);
+    for _ in 0..level {
+        if w == 1 && h == 1 {
+            break;
+        }
+        (vectors, w, h) = next_mip(&vectors, w, h);
+    }
+    let bytes = vectors
+        .iter()
+        .flat_map(|&n| {
+            let [r, g, b] = DecodedTexel::encode_rgb8(n);
+            [r, g, b, 255]
+        })
+        .collect();
+    (w, h, bytes)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -94,6 +159,32 @@ mod tests {
                 .green_down()
                 .two_channel()
         );
+    }
+
+    #[test]
+    fn mips_average_and_renormalise() {
+        // Four vectors tilted 45° in ±x and ±y average to (0, 0, 0.707): renormalised, +Z.
+        let s = std::f32::consts::FRAC_1_SQRT_2;
+        let v = [
+            Vec3::new(s, 0.0, s),
+            Vec3::new(-s, 0.0, s),
+            Vec3::new(0.0, s, s),
+            Vec3::new(0.0, -s, s),
+        ];
+        let (m, w, h) = next_mip(&v, 2, 2);
+        assert_eq!((w, h), (1, 1));
+        assert!((m[0] - Vec3::Z).length() < 1e-6, "{m:?}");
+        // A 3 × 1 row: the 1 × 1 level averages its first 2 × 2 texels (rows repeated).
+        let (m, w, h) = next_mip(&[Vec3::X, Vec3::Z, Vec3::Y], 3, 1);
+        assert_eq!((w, h), (1, 1));
+        assert!((m[0] - (Vec3::X + Vec3::Z).normalize()).length() < 1e-6);
+        // Levels of an RGBA8 map: 4 × 2 → 2 × 1 → 1 × 1, then it stays.
+        let rgba: Vec<u8> = [[128u8, 128, 255, 255]; 8].concat();
+        assert_eq!(normal_mip_rgba8(&rgba, 4, 2, false, 1).0, 2);
+        assert_eq!(normal_mip_rgba8(&rgba, 4, 2, false, 2).0, 1);
+        let (w, h, px) = normal_mip_rgba8(&rgba, 4, 2, false, 9);
+        assert_eq!((w, h), (1, 1));
+        assert_eq!(px, vec![128, 128, 255, 255]);
     }
 
     #[test]

@@ -246,8 +246,8 @@ fn by_islands(s: &Sheet, r: &SeamReport) -> Vec<(BTreeSet<Island>, f32, Option<C
 /// How far a field strays, at most, from the straight blend of its values one texel
 /// apart (a texel of the most squeezed island, the warp's stretch included), degrees: what
 /// bilinear filtering misses of it.
-fn blend_error(field: impl Fn(f32, f32) -> Vec3) -> f32 {
-    let step = 1.5 / (SMALLEST_UV_SCALE * SIZE as f32);
+fn blend_error(field: impl Fn(f32, f32) -> Vec3, texels: f32) -> f32 {
+    let step = 1.5 * texels / (SMALLEST_UV_SCALE * SIZE as f32);
     let mut worst = 0.0f32;
     for j in 0..=200 {
         for i in 0..=200 {
@@ -266,8 +266,13 @@ fn blend_error(field: impl Fn(f32, f32) -> Vec3) -> f32 {
 /// step per channel, √3/255 in [−1, 1] units, the decoded vector at least 0.9 long) and
 /// what bilinear filtering misses of the wanted normal and of the surface's frame.
 fn bound_deg() -> f32 {
+    bound_at(1.0)
+}
+
+/// [`bound_deg`] for texels `texels` times as large (a coarser mip level).
+fn bound_at(texels: f32) -> f32 {
     let rounding = (3.0f32.sqrt() / 255.0 / 0.9).to_degrees();
-    let blur = blend_error(wanted) + blend_error(|x, y| surface(x, y).1);
+    let blur = blend_error(wanted, texels) + blend_error(|x, y| surface(x, y).1, texels);
     2.0 * (rounding + blur)
 }
 
@@ -458,4 +463,35 @@ fn normals_split_after_the_bake_are_named() {
             assert_eq!(cause, Some(Cause::SplitNormals), "{islands:?}");
         }
     }
+}
+
+#[test]
+fn a_correct_bake_stays_invisible_on_coarser_mip_levels_and_a_shift_fades() {
+    let s = sheet();
+    let mikk = mikktspace(&s.primitive);
+    let at_level = |rgba: &[u8], level: u32| {
+        let (w, h, px) =
+            tbn_core::texel::normal_mip_rgba8(rgba, SIZE as u32, SIZE as u32, false, level);
+        let map = NormalMap::new(w, h, &px, texture()).expect("map");
+        let input = SeamInput {
+            primitive: &s.primitive,
+            uv_set: 0,
+            frames: &mikk,
+            map,
+        };
+        measure(&input, &SeamOptions::default()).expect("measures")
+    };
+    let worst = |r: &SeamReport| r.chains.iter().map(|c| c.jump.max_deg).fold(0.0, f32::max);
+    let good = bake(&s.primitive, &s.island, &mikk, 0.0);
+    for level in [1, 2] {
+        // Each level doubles the texel; the padding of 4 texels covers level 2's filter.
+        let bound = bound_at(f32::from(1u8 << level));
+        let r = at_level(&good, level);
+        assert!(worst(&r) <= bound, "level {level}: {} > {bound}", worst(&r));
+    }
+    // Texels shifted by 3 (of level 0) are a smaller part of a coarser texel: the jump
+    // shrinks level by level.
+    let shifted = bake(&s.primitive, &s.island, &mikk, 3.0);
+    let jumps: Vec<f32> = (0..3).map(|l| worst(&at_level(&shifted, l))).collect();
+    assert!(jumps[0] > jumps[1] && jumps[1] > jumps[2], "{jumps:?}");
 }

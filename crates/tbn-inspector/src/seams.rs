@@ -30,6 +30,10 @@ pub struct Args {
     /// Read the normal maps as DirectX ("green down").
     #[arg(long)]
     pub flip_green: bool,
+    /// Measure on this mip level of the normal maps (0: the surface up close; each level up
+    /// is twice as far away), built as the renderer builds its mips.
+    #[arg(long, default_value_t = 0, value_name = "LEVEL")]
+    pub mip: u32,
     /// Jump (degrees, 95th percentile over a chain) from which a seam counts as visible.
     #[arg(long, default_value_t = tbn_core::seams::VISIBLE_JUMP_DEG)]
     pub visible: f32,
@@ -71,6 +75,7 @@ fn options(args: &Args) -> SceneSeamOptions {
             .method
             .map_or(TangentPolicy::Auto, |m| TangentPolicy::Regenerate(m.0)),
         flip_green: args.flip_green,
+        mip_level: args.mip,
         seams: SeamOptions {
             visible_deg: args.visible,
             ..SeamOptions::default()

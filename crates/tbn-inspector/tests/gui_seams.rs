@@ -23,17 +23,10 @@ fn snapshot_seam_doctor_on_the_water_bottle() {
     let Some(dir) = tbn_test_assets::dir_or_skip() else {
         return;
     };
-    // Copied to a fixed path: the window shows the file's path, which must not depend on
-    // where the shared assets are.
-    let fixed = std::env::temp_dir().join("tbn-gui-seams-snapshot");
-    std::fs::create_dir_all(&fixed).expect("temp dir");
-    for entry in std::fs::read_dir(dir.join("WaterBottle/glTF")).expect("asset folder") {
-        let from = entry.expect("entry").path();
-        if let Some(name) = from.file_name() {
-            std::fs::copy(&from, fixed.join(name)).expect("copies");
-        }
-    }
-    let loaded = Loaded::from_path(&fixed.join("WaterBottle.gltf")).expect("loads");
+    let mut loaded =
+        Loaded::from_path(&dir.join("WaterBottle/glTF/WaterBottle.gltf")).expect("loads");
+    // The window shows the title, which must not depend on where the shared assets are.
+    loaded.title = "WaterBottle.gltf".to_owned();
     let Some(mut h) = harness(loaded, seams_on(), 1100.0, 700.0) else {
         return;
     };

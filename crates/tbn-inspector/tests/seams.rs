@@ -131,6 +131,55 @@ fn toycar_ranks_its_chains_with_causes_in_text_and_json() {
 }
 
 #[test]
+fn fine_texture_detail_fades_on_coarser_mips_and_a_flipped_triangle_does_not() {
+    // ToyCar's worst texture chains run through a 3–4-texel dot grain that does not line
+    // up across its seams: loud on level 0, averaged out three levels up (8 texels to one),
+    // as the GPU shows it from afar. The Fabric's flipped UV triangle stays.
+    let Some(dir) = assets() else { return };
+    let file = "ToyCar/glTF/ToyCar.gltf";
+    let at = |mip: &str| {
+        json(&tbn(
+            &["seams", "--json", "--top", "10000", "--mip", mip, file],
+            &dir,
+        ))
+    };
+    let (near, far) = (at("0"), at("3"));
+    let key = |r: &Value| {
+        (
+            r["mesh"].clone(),
+            r["chain"]["edges"][0]["triangles"].clone(),
+        )
+    };
+    let p95 = |r: &Value| r["chain"]["jump"]["p95_deg"].as_f64().expect("p95");
+    let ranked = |v: &Value| v["ranking"].as_array().cloned().expect("ranking");
+    let (near, far) = (ranked(&near), ranked(&far));
+    let texture = near
+        .iter()
+        .find(|r| r["chain"]["cause"] == "texture")
+        .expect("a texture chain");
+    let same = far
+        .iter()
+        .find(|r| key(r) == key(texture))
+        .expect("the same chain");
+    assert!(
+        p95(same) < p95(texture) / 3.0,
+        "{} → {}",
+        p95(texture),
+        p95(same)
+    );
+    let flipped = |v: &[Value]| {
+        v.iter()
+            .find(|r| r["chain"]["cause"] == "flipped-uv-triangle")
+            .map(p95)
+    };
+    assert!(
+        flipped(&far).is_some_and(|j| j > 20.0),
+        "{:?}",
+        flipped(&far)
+    );
+}
+
+#[test]
 fn the_mirror_test_has_no_shared_edges_to_measure() {
     // NormalTangentMirrorTest's 50 tiles are separate patches (200 boundary edges, 0 seam
     // and 0 mirror edges): its mirrored tiles meet no other island, so there is no seam

@@ -118,20 +118,8 @@ pub fn normal_map(img: &DynamicImage, two_channel: bool) -> TextureData {
     }];
     let (mut lw, mut lh) = (w, h);
     while lw > 1 || lh > 1 {
-        let (nw, nh) = ((lw / 2).max(1), (lh / 2).max(1));
-        let mut next = Vec::with_capacity((nw * nh) as usize);
-        for y in 0..nh {
-            for x in 0..nw {
-                let mut sum = Vec3::ZERO;
-                for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
-                    let sx = (2 * x + dx).min(lw - 1);
-                    let sy = (2 * y + dy).min(lh - 1);
-                    sum += vectors[(sy * lw + sx) as usize];
-                }
-                // Renormalise: the average of unit vectors is shorter than unit.
-                next.push(sum.try_normalize().unwrap_or(Vec3::Z));
-            }
-        }
+        // The rule the seam doctor's coarser levels follow too.
+        let (next, nw, nh) = tbn_core::texel::next_mip(&vectors, lw, lh);
         levels.push(encode(&next));
         vectors = next;
         lw = nw;

@@ -21,6 +21,10 @@ pub struct SceneSeamOptions {
     pub flip_green: bool,
     /// Read every normal map as two-channel.
     pub two_channel: bool,
+    /// The mip level sampled, as the renderer builds it ([`crate::texel::next_mip`]): 0 is
+    /// what a surface shows up close; each level up halves the map, as the GPU samples it
+    /// from twice as far.
+    pub mip_level: u32,
     /// Sampling and visibility.
     pub seams: SeamOptions,
 }
@@ -31,6 +35,7 @@ impl Default for SceneSeamOptions {
             policy: TangentPolicy::Auto,
             flip_green: false,
             two_channel: false,
+            mip_level: 0,
             seams: SeamOptions::default(),
         }
     }
@@ -95,7 +100,7 @@ pub fn examine_scene(
         };
         let decoded = images
             .entry(normal.texture.image)
-            .or_insert_with(|| decode(scene, normal.texture.image))
+            .or_insert_with(|| decode(scene, normal.texture.image, options))
             .clone();
         let report = decoded.and_then(|(w, h, rgba)| {
             let tangents =
@@ -140,14 +145,17 @@ pub fn examine_scene(
     out
 }
 
-fn decode(scene: &Scene, image: usize) -> Result<Decoded, String> {
+/// The image's pixels at the mip level `options` asks for.
+fn decode(scene: &Scene, image: usize, options: &SceneSeamOptions) -> Result<Decoded, String> {
     let img = scene
         .images
         .get(image)
         .ok_or_else(|| format!("image {image} does not exist"))?;
     let rgba = img.decode().map_err(|e| e.to_string())?.to_rgba8();
     let (w, h) = rgba.dimensions();
-    Ok((w, h, Arc::from(rgba.into_raw())))
+    let (w, h, level) =
+        crate::texel::normal_mip_rgba8(rgba.as_raw(), w, h, options.two_channel, options.mip_level);
+    Ok((w, h, Arc::from(level)))
 }
 
 /// The `tbn check` finding of a primitive with visible seams (`None` without any): how

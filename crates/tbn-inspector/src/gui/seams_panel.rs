@@ -31,6 +31,7 @@ pub(crate) struct SeamsKey {
     method: Option<TangentMethod>,
     flip_green: bool,
     two_channel: bool,
+    mip_level: u32,
 }
 
 /// A chain by primitive (position in [`Seams::primitives`]) and chain number.
@@ -140,6 +141,7 @@ impl Inspector {
             method: self.settings.seams_method,
             flip_green: self.settings.flip_green,
             two_channel: self.settings.two_channel,
+            mip_level: self.settings.seams_mip,
         }
     }
 
@@ -188,6 +190,7 @@ impl Inspector {
                     .map_or(TangentPolicy::Auto, TangentPolicy::Regenerate),
                 flip_green: key.flip_green,
                 two_channel: key.two_channel,
+                mip_level: key.mip_level,
                 seams: SeamOptions::default(),
             };
             let what = format!("measuring the seams ({})", method_name(key.method));

@@ -13,6 +13,9 @@ use super::seams_panel::{LISTED, SCALE_TOP_DEG, heat};
 /// follow it).
 const LIST_HEIGHT: f32 = 190.0;
 
+/// The window's width, points.
+const WIDTH: f32 = 330.0;
+
 /// The window's title, also its name for screen readers (and kittest).
 pub(crate) const TITLE: &str = "Seam doctor";
 
@@ -29,7 +32,9 @@ impl Inspector {
             .open(&mut open)
             .pivot(egui::Align2::LEFT_TOP)
             .default_pos(corner)
-            .default_width(300.0)
+            // A fixed width: grown to its content, it would depend on what arrived first.
+            .min_width(WIDTH)
+            .max_width(WIDTH)
             .constrain_to(view)
             .resizable(false)
             .show(ctx, |ui| {
@@ -53,6 +58,7 @@ impl Inspector {
                         .on_hover_text(m.about());
                 }
             });
+        ui.add(egui::Slider::new(&mut s.seams_mip, 0..=6).text("mip level (0 = up close)"));
         ui.horizontal_wrapped(|ui| {
             ui.checkbox(&mut s.flip_green, "flip green");
             ui.checkbox(&mut s.two_channel, "two-channel");

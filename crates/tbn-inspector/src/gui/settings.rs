@@ -70,6 +70,8 @@ pub struct Settings {
     /// The tangents the seam doctor measures (`None`: the tangents as loaded).
     #[serde(with = "optional_method_by_name")]
     pub seams_method: Option<TangentMethod>,
+    /// The mip level the seam doctor samples (0: up close).
+    pub seams_mip: u32,
     /// Recently opened files, newest first.
     pub recent: Vec<PathBuf>,
 }
@@ -101,6 +103,7 @@ impl Default for Settings {
             cmp_b: TangentMethod::MikkTSpace,
             seams: false,
             seams_method: None,
+            seams_mip: 0,
             recent: Vec::new(),
         }
     }
