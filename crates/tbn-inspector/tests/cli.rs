@@ -1,16 +1,12 @@
 //! End-to-end tests of the `tbn` binary: help, exit codes, JSON shapes, and insta snapshots
 //! of `tbn check --json` for every shared asset.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-fn tbn(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tbn"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("tbn runs")
-}
+use common::tbn;
 
 fn stdout(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()

@@ -1,18 +1,14 @@
 //! `tbn seams` end to end: every shared asset, the ranking's order, the exit codes, and
 //! the same model in two formats giving the same seams.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
+
+use common::tbn;
 
 use serde_json::Value;
-
-fn tbn(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tbn"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("tbn runs")
-}
 
 fn json(o: &Output) -> Value {
     serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("{e}: {o:?}"))

@@ -100,14 +100,16 @@ fn orientations(
     orientation
 }
 
-/// Reads the layout of a valid triangle list; `uvs` are in the v-up convention.
-pub(crate) fn read(positions: &[Vec3], indices: &[u32], uvs: Option<&[Vec2]>) -> Layout {
-    let mut layout = Layout::default();
-    let orientation = orientations(positions, indices, uvs, &mut layout);
-    let tri_count = orientation.len();
-    // Edges by welded position: (min, max, triangle, local edge).
+/// A triangle edge by welded vertices: (lower, higher welded vertex, triangle, local edge
+/// k from corner k to k + 1).
+pub(crate) type WeldedEdge = (u32, u32, u32, u8);
+
+/// The welded vertex of every vertex ([`weld_positions`]) and every triangle edge between
+/// two different welded vertices, as (lower, higher welded vertex, triangle, local edge k
+/// from corner k to k + 1), sorted so that the uses of one edge are adjacent.
+pub(crate) fn welded_edges(positions: &[Vec3], indices: &[u32]) -> (Vec<u32>, Vec<WeldedEdge>) {
     let weld = weld_positions(positions);
-    let mut edges: Vec<(u32, u32, u32, u8)> = Vec::with_capacity(indices.len());
+    let mut edges: Vec<WeldedEdge> = Vec::with_capacity(indices.len());
     for (t, tri) in indices.chunks_exact(3).enumerate() {
         for e in 0..3 {
             let a = weld[tri[e] as usize];
@@ -118,6 +120,15 @@ pub(crate) fn read(positions: &[Vec3], indices: &[u32], uvs: Option<&[Vec2]>) ->
         }
     }
     edges.sort_unstable();
+    (weld, edges)
+}
+
+/// Reads the layout of a valid triangle list; `uvs` are in the v-up convention.
+pub(crate) fn read(positions: &[Vec3], indices: &[u32], uvs: Option<&[Vec2]>) -> Layout {
+    let mut layout = Layout::default();
+    let orientation = orientations(positions, indices, uvs, &mut layout);
+    let tri_count = orientation.len();
+    let (weld, edges) = welded_edges(positions, indices);
     let mut islands = UnionFind((0..tri_count as u32).collect());
     let mut same_side = vec![0u32; tri_count];
     let mut other_side = vec![0u32; tri_count];

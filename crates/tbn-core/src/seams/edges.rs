@@ -19,7 +19,7 @@ use glam::{Mat2, Vec2, Vec3, Vec4};
 
 use crate::diagnostics::angle_deg;
 
-use crate::diagnostics::uv_layout::{UnionFind, weld_positions};
+use crate::diagnostics::uv_layout::{UnionFind, welded_edges};
 
 /// One side of a seam edge: the corners (positions in the index list) at its two ends, in
 /// the order of side 0's edge.
@@ -110,18 +110,7 @@ fn is_crease(m: &Mesh<'_>, sides: &[Side; 2], crease_deg: f32) -> bool {
 /// Every seam edge of a mesh, but its creases (planes at least `crease_deg` apart).
 pub(super) fn find(m: &Mesh<'_>, crease_deg: f32) -> (Vec<Found>, Passed) {
     let (positions, indices, uvs_up, frames) = (m.positions, m.indices, m.uvs_up, m.frames);
-    let weld = weld_positions(positions);
-    let mut edges: Vec<(u32, u32, u32, u8)> = Vec::with_capacity(indices.len());
-    for (t, tri) in indices.chunks_exact(3).enumerate() {
-        for e in 0..3 {
-            let a = weld[tri[e] as usize];
-            let b = weld[tri[(e + 1) % 3] as usize];
-            if a != b {
-                edges.push((a.min(b), a.max(b), t as u32, e as u8));
-            }
-        }
-    }
-    edges.sort_unstable();
+    let (weld, edges) = welded_edges(positions, indices);
     let mut found = Vec::new();
     let mut passed = Passed::default();
     for run in edges.chunk_by(|a, b| (a.0, a.1) == (b.0, b.1)) {

@@ -268,6 +268,20 @@ impl Inspector {
         Bounds::of(points).radius()
     }
 
+    /// Whether chain `chain` of the measure's primitive `primitive` is the one clicked.
+    fn is_selected(&self, primitive: usize, chain: usize) -> bool {
+        self.seam_selected == Some(ChainId { primitive, chain })
+    }
+
+    /// The primitive at `slot` of mesh `mesh` of the scene shown.
+    fn primitive_at(&self, mesh: usize, slot: usize) -> Option<&tbn_core::Primitive> {
+        self.scene
+            .meshes
+            .get(mesh)
+            .and_then(|m| m.primitives.get(slot))
+            .map(|mp| &mp.primitive)
+    }
+
     /// World-space corners of a chain's triangles, on every placement of its primitive.
     fn chain_triangles(&self, id: ChainId) -> Vec<[Vec3; 3]> {
         let Some(seams) = &self.seams else {
@@ -276,13 +290,7 @@ impl Inspector {
         let (Some(c), Some(p)) = (seams.chain(id), seams.primitives.get(id.primitive)) else {
             return Vec::new();
         };
-        let Some(prim) = self
-            .scene
-            .meshes
-            .get(p.mesh)
-            .and_then(|m| m.primitives.get(p.slot))
-            .map(|mp| &mp.primitive)
-        else {
+        let Some(prim) = self.primitive_at(p.mesh, p.slot) else {
             return Vec::new();
         };
         let mut out = Vec::new();
@@ -313,13 +321,7 @@ impl Inspector {
         let placed = tbn_render::placed_primitives(&self.scene);
         for (k, p) in seams.primitives.iter().enumerate() {
             let Ok(report) = &p.report else { continue };
-            let Some(prim) = self
-                .scene
-                .meshes
-                .get(p.mesh)
-                .and_then(|m| m.primitives.get(p.slot))
-                .map(|mp| &mp.primitive)
-            else {
+            let Some(prim) = self.primitive_at(p.mesh, p.slot) else {
                 continue;
             };
             let corner = |c: u32| {
@@ -342,11 +344,7 @@ impl Inspector {
                     }
                 };
                 for (n, chain) in report.chains.iter().enumerate() {
-                    let selected = self.seam_selected
-                        == Some(ChainId {
-                            primitive: k,
-                            chain: n,
-                        });
+                    let selected = self.is_selected(k, n);
                     for e in &chain.edges {
                         if !selected && !e.triangles.iter().any(|&t| faces_eye(t)) {
                             continue;
@@ -375,13 +373,7 @@ impl Inspector {
         let Some(seams) = self.settings.seams.then_some(()).and(self.seams.as_ref()) else {
             return Vec::new();
         };
-        let Some(prim) = self
-            .scene
-            .meshes
-            .get(mesh)
-            .and_then(|m| m.primitives.get(slot))
-            .map(|mp| &mp.primitive)
-        else {
+        let Some(prim) = self.primitive_at(mesh, slot) else {
             return Vec::new();
         };
         let mut out = Vec::new();
@@ -401,11 +393,7 @@ impl Inspector {
                     .copied()
             };
             for (n, chain) in report.chains.iter().enumerate() {
-                let selected = self.seam_selected
-                    == Some(ChainId {
-                        primitive: k,
-                        chain: n,
-                    });
+                let selected = self.is_selected(k, n);
                 for e in &chain.edges {
                     for side in e.corners {
                         if let (Some(a), Some(b)) = (uv(side[0]), uv(side[1])) {

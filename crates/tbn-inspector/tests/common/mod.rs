@@ -1,5 +1,6 @@
-//! The egui_kittest harness the GUI tests share: the inspector on a software adapter,
-//! stepped until its background work is done.
+//! What the inspector's tests share: the `tbn` binary run in a folder, and the
+//! egui_kittest harness (the inspector on a software adapter, stepped until its background
+//! work is done).
 #![allow(dead_code)]
 
 use std::path::PathBuf;
@@ -9,6 +10,15 @@ use eframe::egui;
 use eframe::egui_wgpu::RenderState;
 use egui_kittest::{Harness, SnapshotOptions};
 use tbn_inspector::gui::{Inspector, Loaded, Settings};
+
+/// Runs the `tbn` binary with `args` in `cwd`.
+pub fn tbn(args: &[&str], cwd: &std::path::Path) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_tbn"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("tbn runs")
+}
 
 /// A render state on the preferred (software) adapter, or `None` with a notice.
 pub fn render_state() -> Option<RenderState> {
