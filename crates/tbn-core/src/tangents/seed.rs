@@ -3,7 +3,8 @@
 //! 1. Per triangle: edges `E1 = V1 − V0`, `E2 = V2 − V0`, uv-differences, the determinant,
 //!    and T, B from the inverted 2×2 matrix ([`super::face_derivatives`]).
 //! 2. T and B are added, unweighted, to each of the triangle's three vertices.
-//! 3. Per vertex: T and B are normalised ("averaging by normalising").
+//! 3. Per vertex: T and B are normalised ("averaging by normalising"). B is replaced by
+//!    `B'` in step 4 whatever it is, so tbn sums and normalises T only: same result.
 //! 4. Gram-Schmidt: `T' = normalize(T − (N·T)·N)`, then `B' = T' × N`.
 //!
 //! What it gets wrong, on purpose:
@@ -35,7 +36,6 @@ pub(crate) fn generate(input: &Prepared<'_>, precision: Precision) -> TangentFra
 fn run<V: Vector>(input: &Prepared<'_>) -> TangentFrames {
     let n = input.positions.len();
     let mut t_sum = vec![V::ZERO; n];
-    let mut b_sum = vec![V::ZERO; n];
     let mut report = TangentReport::default();
     for (f, tri) in input.indices.chunks_exact(3).enumerate() {
         if !input.triangle_is_finite(f) {
@@ -44,24 +44,25 @@ fn run<V: Vector>(input: &Prepared<'_>) -> TangentFrames {
         }
         let i = [tri[0] as usize, tri[1] as usize, tri[2] as usize];
         let p = i.map(|i| V::from_vec3(input.positions[i]));
-        if (p[1] - p[0]).cross(p[2] - p[0]).length() == V::ZERO.dot(V::ZERO) {
+        // |cross| = 0 exactly when its square is: no square root per face.
+        let c = (p[1] - p[0]).cross(p[2] - p[0]);
+        if c.dot(c) == V::ZERO.dot(V::ZERO) {
             report.degenerate_triangles.push(f as u32);
         }
         let Some(d) = solve(p, i.map(|i| uv::<V>(input.uvs[i]))) else {
             report.zero_uv_area_triangles.push(f as u32);
             continue;
         };
+        // The assignment accumulates B as well, normalises it and then replaces it with
+        // B' = T' × N below: it cannot change the result, so it is not summed.
         for &v in &i {
             t_sum[v] += d.dp_du;
-            b_sum[v] += d.dp_dv;
         }
     }
     let frames: Vec<Option<Vec4>> = (0..n)
         .map(|v| {
             let normal = V::from_vec3(input.normals[v]);
             let t = t_sum[v].normalize_or_zero();
-            // The assignment normalises B too; B' below replaces it, so it is never used.
-            let _b = b_sum[v].normalize_or_zero();
             let t_prime = (t - normal * normal.dot(t)).normalize_or_zero();
             // B' = T' × N = −cross(N, T'): in glTF's convention that is w = −1, always.
             let b_prime = t_prime.cross(normal);
