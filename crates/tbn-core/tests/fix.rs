@@ -282,8 +282,7 @@ fn index_list(doc: &Value, buffers: &[Vec<u8>], a: usize) -> Vec<usize> {
 #[test]
 fn a_fix_keeps_everything_it_does_not_mean_to_change() {
     let (json, bin) = rich_fixture();
-    let dir = std::env::temp_dir().join(format!("tbn-fix-rich-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = tbn_test_assets::Scratch::new("fix-rich");
     let path = dir.join("rich.gltf");
     let fixed = fix_gltf(
         json.as_bytes(),

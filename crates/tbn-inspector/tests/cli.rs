@@ -17,10 +17,8 @@ fn assets() -> Option<PathBuf> {
 }
 
 /// A scratch folder for hand-made input files.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("tbn-cli-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir
+fn scratch(name: &str) -> tbn_test_assets::Scratch {
+    tbn_test_assets::Scratch::new(&format!("cli-{name}"))
 }
 
 const QUAD_OBJ: &str = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvn 0 0 1\n\
@@ -330,7 +328,8 @@ fn screenshot_under_xvfb_is_not_blank() {
 /// directory made for it is gone afterwards, also after `--help` (clap exits at once).
 #[test]
 fn render_without_a_runtime_dir_prints_no_wayland_error_and_leaves_nothing() {
-    let out = scratch("runtime-dir").join("r.png");
+    let dir = scratch("runtime-dir");
+    let out = dir.join("r.png");
     let _ = std::fs::remove_file(&out);
     let help = ["--help"].map(String::from).to_vec();
     let render = ["render", "--size", "32x32", "--out"]

@@ -19,11 +19,8 @@ fn text(o: &Output) -> String {
     )
 }
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("tbn-fix-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir
+fn scratch(name: &str) -> tbn_test_assets::Scratch {
+    tbn_test_assets::Scratch::new(&format!("fix-cli-{name}"))
 }
 
 fn s(p: &Path) -> &str {

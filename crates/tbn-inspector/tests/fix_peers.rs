@@ -10,11 +10,8 @@ use std::process::Command;
 use glam::Vec4;
 use tbn_core::Scene;
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("tbn-fix-peers-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir
+fn scratch(name: &str) -> tbn_test_assets::Scratch {
+    tbn_test_assets::Scratch::new(&format!("fix-peers-{name}"))
 }
 
 /// `tbn fix INPUT --out OUTPUT [extra]`, which must succeed.

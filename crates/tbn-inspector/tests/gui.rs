@@ -278,8 +278,7 @@ fn a_dropped_png_becomes_the_normal_map_and_a_dropped_model_opens() {
     settle(&mut h);
     assert!(h.query_by_label_contains("Reads green-up").is_some());
     // A flat map: no slope, so no convention can be read from it.
-    let dir = std::env::temp_dir().join(format!("tbn-gui-drop-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
+    let dir = tbn_test_assets::Scratch::new("gui-drop");
     let png = dir.join("flat.png");
     image::RgbaImage::from_pixel(8, 8, image::Rgba([128, 128, 255, 255]))
         .save(&png)
@@ -410,8 +409,7 @@ fn a_scene_that_cannot_be_drawn_says_why_instead_of_waiting() {
         return;
     };
     settle(&mut h);
-    let dir = std::env::temp_dir().join(format!("tbn-gui-missing-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
+    let dir = tbn_test_assets::Scratch::new("gui-missing");
     let file = gltf_with_a_missing_image(&dir);
     let ctx = h.ctx.clone();
     h.state_mut().open(&file, &ctx);
@@ -435,8 +433,7 @@ fn every_class_of_broken_file_reports_and_keeps_the_scene() {
         return;
     };
     settle(&mut h);
-    let dir = std::env::temp_dir().join(format!("tbn-gui-broken-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
+    let dir = tbn_test_assets::Scratch::new("gui-broken");
     for case in tbn_test_assets::lenient::broken() {
         let file = dir.join(format!("{}.gltf", case.name));
         std::fs::write(&file, &case.json).expect("writes");
@@ -459,8 +456,7 @@ fn lenient_files_and_gltfpack_output_open() {
         return;
     };
     settle(&mut h);
-    let dir = std::env::temp_dir().join(format!("tbn-gui-lenient-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
+    let dir = tbn_test_assets::Scratch::new("gui-lenient");
     let mut files = Vec::new();
     for (name, json) in tbn_test_assets::lenient::valid() {
         let file = dir.join(format!("{name}.gltf"));

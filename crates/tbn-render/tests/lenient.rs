@@ -14,8 +14,7 @@ use tbn_test_assets::lenient::{self, positions_only, triangle};
 /// Writes `json` as `<name>.gltf` in a scratch folder, loads it and renders it in `view`,
 /// front-on and fitted, at 64 × 64.
 fn render_json(r: &mut Renderer, name: &str, json: &str, view: View) -> RgbaImage {
-    let dir = std::env::temp_dir().join(format!("tbn-render-lenient-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = tbn_test_assets::Scratch::new(&format!("render-lenient-{name}"));
     let path = dir.join(format!("{name}.gltf"));
     std::fs::write(&path, json).unwrap();
     let scene = tbn_core::loaders::load(&path).unwrap_or_else(|e| panic!("{name}: {e}"));

@@ -61,8 +61,7 @@ fn lines_keep_their_world_length_under_node_scale() {
         all_tangents: true,
         ..Default::default()
     };
-    let dir = std::env::temp_dir().join(format!("tbn-render-lines-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = tbn_test_assets::Scratch::new("render-lines");
     // No scale, ToyCar's, and a non-uniform one (which shortened only B before).
     for stretch in [Vec3::ONE, Vec3::splat(1e4), Vec3::new(1.0, 1e4, 1.0)] {
         let path = dir.join("quad.gltf");

@@ -10,6 +10,9 @@ use std::path::PathBuf;
 pub mod gltf;
 pub mod lenient;
 pub mod node;
+mod scratch;
+
+pub use scratch::Scratch;
 
 /// The assets folder, or `Err(path looked at)` when it is absent (callers skip with a
 /// notice naming it).

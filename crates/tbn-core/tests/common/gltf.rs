@@ -8,11 +8,8 @@ use tbn_core::loaders;
 use tbn_core::{LoadError, Scene};
 
 /// A fresh, empty scratch folder for one test.
-pub fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("tbn-core-loaders-{}-{name}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).expect("create scratch folder");
-    dir
+pub fn scratch(name: &str) -> tbn_test_assets::Scratch {
+    tbn_test_assets::Scratch::new(&format!("core-loaders-{name}"))
 }
 
 pub fn write(dir: &Path, name: &str, contents: impl AsRef<[u8]>) -> PathBuf {
