@@ -4,9 +4,12 @@
 
 use std::ops::Deref;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// A fresh, empty folder `tbn-NAME-PID` under the system's temporary folder, removed with
-/// everything in it when dropped. Dereferences to its [`Path`].
+/// A fresh, empty folder `tbn-NAME-PID-N` under the system's temporary folder, removed
+/// with everything in it when dropped. N counts the folders this process made, so two
+/// tests running at once never share one, even under the same name. Dereferences to its
+/// [`Path`].
 #[derive(Debug)]
 pub struct Scratch(PathBuf);
 
@@ -17,7 +20,9 @@ impl Scratch {
     /// When the folder cannot be made (a test cannot go on without it).
     #[must_use]
     pub fn new(name: &str) -> Self {
-        let dir = std::env::temp_dir().join(format!("tbn-{name}-{}", std::process::id()));
+        static MADE: AtomicUsize = AtomicUsize::new(0);
+        let n = MADE.fetch_add(1, Ordering::Relaxed);
+        let dir = std::env::temp_dir().join(format!("tbn-{name}-{}-{n}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir)
             .unwrap_or_else(|e| panic!("cannot make {}: {e}", dir.display()));
@@ -65,5 +70,8 @@ mod tests {
             s.path().to_path_buf()
         };
         assert!(!path.exists(), "{} is left behind", path.display());
+        // Two at once under one name are two folders.
+        let (a, b) = (Scratch::new("scratch-twice"), Scratch::new("scratch-twice"));
+        assert_ne!(a.path(), b.path());
     }
 }
