@@ -137,6 +137,27 @@ impl Output {
         }
     }
 
+    /// A 64-bit FNV-1a hash of the output's bits (tangents, then the index list of split
+    /// output), so that two builds can be shown to give the same bits: `profile` prints it.
+    pub fn digest(&self) -> u64 {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        let mut eat = |x: u32| {
+            for b in x.to_le_bytes() {
+                h = (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
+            }
+        };
+        let (tangents, indices): (&[Vec4], &[u32]) = match self {
+            Output::Frames(f) => (&f.tangents, &f.indices),
+            Output::Corners(v) => (v, &[]),
+        };
+        tangents
+            .iter()
+            .flat_map(|t| t.to_array())
+            .for_each(|x| eat(x.to_bits()));
+        indices.iter().for_each(|&i| eat(i));
+        h
+    }
+
     /// Bitwise equality of two outputs (tangents and index list).
     pub fn bitwise_eq(&self, other: &Output) -> bool {
         let bits = |v: &[Vec4]| -> Vec<[u32; 4]> {

@@ -332,8 +332,9 @@ fn write_readme(results: &Results, check: bool) -> Result<()> {
 
 /// `profile GENERATOR [MESH] [TRIANGLES] [RUNS] [THREADS]`: runs one generator on one
 /// mesh (`torus`, `torus-mirrored`, `sphere` or `toycar`; default the 1M-triangle torus)
-/// `RUNS` times, for `perf record` or `valgrind --tool=callgrind`, and prints its timing
-/// and its agreement with the C MikkTSpace.
+/// `RUNS` times, for `perf record` or `valgrind --tool=callgrind`, and prints its timing,
+/// its agreement with the C MikkTSpace and a digest of its output's bits (equal digests:
+/// two builds give the same bits).
 fn profile(args: &[String]) -> Result<()> {
     let name = args.first().context("profile needs a generator name")?;
     let generator =
@@ -371,7 +372,8 @@ fn profile(args: &[String]) -> Result<()> {
     let tris = mesh.primitive.triangle_count();
     eprintln!(
         "{} on {} ({tris} triangles, {threads} threads): median {:.2} ms of {runs}, {:.2} Mtri/s, \
-         peak extra {:.1} MB ({:.2}× output); vs C: max {:.2e}°, w mismatch {:.4} %",
+         peak extra {:.1} MB ({:.2}× output); vs C: max {:.2e}°, w mismatch {:.4} %; \
+         digest {:016x}",
         generator.name(),
         mesh.name,
         timing.median_ms,
@@ -379,7 +381,8 @@ fn profile(args: &[String]) -> Result<()> {
         timing.peak as f64 / 1e6,
         timing.peak as f64 / (mesh.primitive.vertex_count() * 16) as f64,
         vs.angle_deg_max,
-        100.0 * vs.w_mismatch_fraction
+        100.0 * vs.w_mismatch_fraction,
+        out.digest()
     );
     Ok(())
 }

@@ -1,9 +1,11 @@
 //! Step 5: a group's tangent, the angle-weighted sum of its members' projected derivatives,
 //! with the reference's 180° subgroups.
 
+use std::sync::atomic::{AtomicU32, Ordering};
+
 use glam::{Vec3, Vec4};
 
-use super::{Triangle, dot, normalize_or_keep};
+use super::{Triangle, dot, fast_acos, normalize_or_keep};
 
 /// What step 5 reads.
 pub(super) struct Geometry<'a> {
@@ -34,23 +36,29 @@ pub(super) struct Member {
 pub(super) enum Sink<'a> {
     /// `out[m]` gets member `m`'s frame.
     PerMember(&'a mut [Vec4]),
-    /// Each distinct frame is pushed once onto `frames`; `ids[m]` gets the index of member
-    /// `m`'s frame there (so the common one-frame group stores one frame, not one per corner).
+    /// Each distinct frame is pushed once onto `frames`; `member_of[slot]` gets the index
+    /// of the frame of the member at corner slot `slot` (so the common one-frame group
+    /// stores one frame, not one per corner). Every slot belongs to one vertex fan, so the
+    /// fans of different threads store to disjoint entries (relaxed atomics, plain stores
+    /// on common hardware).
     Interned {
-        /// Per member: its frame's index in `frames`.
-        ids: &'a mut [u32],
+        /// Per corner slot: its frame's index in `frames`.
+        member_of: &'a [AtomicU32],
         /// The frames.
         frames: &'a mut Vec<Vec4>,
     },
 }
 
 impl Sink<'_> {
-    /// Every member gets `frame`.
-    fn all(&mut self, frame: Vec4) {
+    /// Every member (`members`: their corner slots) gets `frame`.
+    fn all(&mut self, members: &[u32], frame: Vec4) {
         match self {
             Sink::PerMember(out) => out.fill(frame),
-            Sink::Interned { ids, frames } => {
-                ids.fill(frames.len() as u32);
+            Sink::Interned { member_of, frames } => {
+                let id = frames.len() as u32;
+                for &slot in members {
+                    member_of[slot as usize].store(id, Ordering::Relaxed);
+                }
                 frames.push(frame);
             }
         }
@@ -60,28 +68,26 @@ impl Sink<'_> {
     pub(super) fn range(&mut self, range: std::ops::Range<usize>) -> Sink<'_> {
         match self {
             Sink::PerMember(out) => Sink::PerMember(&mut out[range]),
-            Sink::Interned { ids, frames } => Sink::Interned {
-                ids: &mut ids[range],
-                frames,
-            },
+            Sink::Interned { member_of, frames } => Sink::Interned { member_of, frames },
         }
     }
 
-    /// Member `m` gets `frame`.
-    fn one(&mut self, m: usize, frame: Vec4) {
+    /// Member `m` (at corner slot `slot`) gets `frame`.
+    fn one(&mut self, m: usize, slot: u32, frame: Vec4) {
         match self {
             Sink::PerMember(out) => out[m] = frame,
-            Sink::Interned { ids, frames } => {
-                ids[m] = frames.len() as u32;
+            Sink::Interned { member_of, frames } => {
+                member_of[slot as usize].store(frames.len() as u32, Ordering::Relaxed);
                 frames.push(frame);
             }
         }
     }
 }
 
-/// Step 5 for one group around welded vertex `v`. `members` are corner slots `3g + k`
-/// (`sorted`: already in ascending order, so the sums need no sort); `out` receives the
-/// frame (with sign `w`) of every member.
+/// Step 5 for one group around welded vertex `v`. `members` are corner slots `3g + k`;
+/// `angles`, where given, are their corner angles (from [`edge_units`] and
+/// [`corner_angle`]) and the members are in ascending order, so the sums need no sort;
+/// `out` receives the frame (with sign `w`) of every member.
 ///
 /// As in the reference, each member's *subgroup* is the members whose projected s and t
 /// both make a cosine above the threshold (−1 for 180°) with its own, plus group-with-any
@@ -95,7 +101,7 @@ pub(super) fn evaluate_group(
     w: f32,
     geo: &Geometry<'_>,
     scratch: &mut Vec<Member>,
-    sorted: bool,
+    angles: Option<&[f32]>,
     mut out: Sink<'_>,
 ) {
     let n = geo.normals[v as usize];
@@ -108,17 +114,29 @@ pub(super) fn evaluate_group(
         .zip(list.chunks_mut(LANES))
         .enumerate()
     {
-        let mut input = Lanes::default();
+        let mut input = Lanes::<4>::default();
         for (l, &slot) in slots.iter().enumerate() {
             let (g, i) = ((slot / 3) as usize, (slot % 3) as usize);
             let tri = &geo.tris[g];
-            let w3 = geo.tri_w[g];
-            input.set(0, l, geo.positions[w3[(i + 1) % 3] as usize] - p1);
-            input.set(1, l, geo.positions[w3[(i + 2) % 3] as usize] - p1);
             input.set(2, l, tri.s);
             input.set(3, l, tri.t);
+            if angles.is_none() {
+                let w3 = geo.tri_w[g];
+                input.set(0, l, geo.positions[w3[(i + 1) % 3] as usize] - p1);
+                input.set(1, l, geo.positions[w3[(i + 2) % 3] as usize] - p1);
+            }
         }
-        let terms = corner_terms(n, &input);
+        let mut terms = Terms {
+            st: st_terms(n, &input.v[2], &input.v[3]),
+            angle: [0.0; LANES],
+        };
+        match angles {
+            Some(angles) => {
+                let given = &angles[chunk * LANES..(chunk * LANES + slots.len())];
+                terms.angle[..given.len()].copy_from_slice(given);
+            }
+            None => terms.angle = corner_angles(n, &input.v[0], &input.v[1]),
+        }
         for (l, (&slot, item)) in slots.iter().zip(items.iter_mut()).enumerate() {
             let g = slot / 3;
             *item = Member {
@@ -132,7 +150,7 @@ pub(super) fn evaluate_group(
         }
     }
     // Sums run in ascending triangle order, whatever the order the group was found in.
-    if !sorted {
+    if angles.is_none() {
         list.sort_unstable_by_key(|x| x.g);
     }
     let mut one_subgroup = true;
@@ -147,7 +165,7 @@ pub(super) fn evaluate_group(
         }
     }
     if one_subgroup {
-        out.all(sum_members(list, w, |_| true));
+        out.all(members, sum_members(list, w, |_| true));
         return;
     }
     // Rare: distinct subgroups (the reference's pairwise test).
@@ -159,7 +177,11 @@ pub(super) fn evaluate_group(
                 && dot(normalize_or_keep(a.t), normalize_or_keep(b.t)) > THRESHOLD)
     };
     for a in list.iter() {
-        out.one(a.m as usize, sum_members(list, w, |b| joins(a, b)));
+        out.one(
+            a.m as usize,
+            members[a.m as usize],
+            sum_members(list, w, |b| joins(a, b)),
+        );
     }
 }
 
@@ -215,8 +237,8 @@ impl<const N: usize> Lanes<N> {
     }
 }
 
-/// [`corner_terms`]' results: the projected, normalised s and the projected t (vectors 0
-/// and 1), and the corner angle.
+/// A chunk of members' terms: [`st_terms`]' projected, normalised s and projected t
+/// (vectors 0 and 1), and the corner angles.
 #[derive(Default)]
 struct Terms {
     st: Lanes<2>,
@@ -232,10 +254,17 @@ impl Terms {
 
 type Lane3 = [[f32; LANES]; 3];
 
+// The lane helpers below are plain loops over fixed-size arrays: `std::array::from_fn`'s
+// closures are not reliably inlined, and where they are not the lanes do not vectorise.
+
 /// `n · v` per lane, in the order of [`dot`]`(n, v)`.
 #[inline(always)]
 fn dot_n(n: Vec3, v: &Lane3) -> [f32; LANES] {
-    std::array::from_fn(|l| n.x * v[0][l] + n.y * v[1][l] + n.z * v[2][l])
+    let mut d = [0.0; LANES];
+    for l in 0..LANES {
+        d[l] = n.x * v[0][l] + n.y * v[1][l] + n.z * v[2][l];
+    }
+    d
 }
 
 /// [`super::project`] per lane: `v − (n·v)·n`.
@@ -243,61 +272,99 @@ fn dot_n(n: Vec3, v: &Lane3) -> [f32; LANES] {
 fn project_l(v: &Lane3, n: Vec3) -> Lane3 {
     let d = dot_n(n, v);
     let n = n.to_array();
-    std::array::from_fn(|axis| std::array::from_fn(|l| v[axis][l] - d[l] * n[axis]))
+    let mut out = [[0.0; LANES]; 3];
+    for axis in 0..3 {
+        for l in 0..LANES {
+            out[axis][l] = v[axis][l] - d[l] * n[axis];
+        }
+    }
+    out
 }
 
 /// [`normalize_or_keep`] per lane.
 #[inline(always)]
 fn normalize_l(v: &Lane3) -> Lane3 {
-    let len2: [f32; LANES] =
-        std::array::from_fn(|l| v[0][l] * v[0][l] + v[1][l] * v[1][l] + v[2][l] * v[2][l]);
-    let keep: [bool; LANES] = std::array::from_fn(|l| {
-        !(super::not_zero(v[0][l]) || super::not_zero(v[1][l]) || super::not_zero(v[2][l]))
-    });
-    let r: [f32; LANES] = std::array::from_fn(|l| len2[l].sqrt().recip());
-    std::array::from_fn(|axis| {
-        std::array::from_fn(|l| {
-            if keep[l] {
-                v[axis][l]
-            } else {
-                v[axis][l] * r[l]
-            }
-        })
-    })
+    let mut r = [0.0f32; LANES];
+    for l in 0..LANES {
+        let len2 = v[0][l] * v[0][l] + v[1][l] * v[1][l] + v[2][l] * v[2][l];
+        let keep =
+            !(super::not_zero(v[0][l]) || super::not_zero(v[1][l]) || super::not_zero(v[2][l]));
+        // Multiplying by 1 keeps the vector's bits (the reference leaves it untouched).
+        r[l] = if keep { 1.0 } else { len2.sqrt().recip() };
+    }
+    let mut out = [[0.0; LANES]; 3];
+    for axis in 0..3 {
+        for l in 0..LANES {
+            out[axis][l] = v[axis][l] * r[l];
+        }
+    }
+    out
 }
 
 /// [`super::fast_acos`] per lane (inlined, so the lanes vectorise).
 #[inline(always)]
 fn acos_l(x: &[f32; LANES]) -> [f32; LANES] {
-    std::array::from_fn(|l| super::fast_acos(x[l]))
+    let mut out = [0.0; LANES];
+    for l in 0..LANES {
+        out[l] = super::fast_acos(x[l]);
+    }
+    out
 }
 
-/// Every member's terms of step 5 at once, from `input`'s vectors 0: p0 − p1, 1: p2 − p1
-/// (the corner's edges), 2: the triangle's s and 3: its t, for the vertex normal `n`:
-/// exactly the scalar operations of the reference, lane by lane, so the same bits.
-/// The edges are normalised one by one as in the reference: acos is ill-conditioned near
-/// ±1, and a cosine rounded another way moves a sliver corner's weight by 10⁻⁵ rad.
+/// The members' projected, normalised s and projected t (vectors 0 and 1), from the
+/// triangles' `s` and `t`, for the vertex normal `n`: exactly the scalar operations of
+/// the reference, lane by lane, so the same bits.
 #[inline]
-fn corner_terms(n: Vec3, input: &Lanes<4>) -> Terms {
-    let e0 = normalize_l(&project_l(&input.v[0], n));
-    let e1 = normalize_l(&project_l(&input.v[1], n));
-    let cos: [f32; LANES] = std::array::from_fn(|l| {
-        (e0[0][l] * e1[0][l] + e0[1][l] * e1[1][l] + e0[2][l] * e1[2][l]).clamp(-1.0, 1.0)
-    });
-    Terms {
-        st: Lanes {
-            v: [
-                normalize_l(&project_l(&input.v[2], n)),
-                project_l(&input.v[3], n),
-            ],
-        },
-        angle: acos_l(&cos),
+fn st_terms(n: Vec3, s: &Lane3, t: &Lane3) -> Lanes<2> {
+    Lanes {
+        v: [normalize_l(&project_l(s, n)), project_l(t, n)],
     }
+}
+
+/// The corner angles of the members whose edges from the vertex are `e0` = p0 − p1 and
+/// `e1` = p2 − p1: the edges projected on the plane of `n`, normalised one by one as in
+/// the reference (acos is ill-conditioned near ±1, and a cosine rounded another way moves
+/// a sliver corner's weight by 10⁻⁵ rad), and the angle between them.
+#[inline]
+fn corner_angles(n: Vec3, e0: &Lane3, e1: &Lane3) -> [f32; LANES] {
+    let e0 = normalize_l(&project_l(e0, n));
+    let e1 = normalize_l(&project_l(e1, n));
+    let mut cos = [0.0f32; LANES];
+    for l in 0..LANES {
+        cos[l] = (e0[0][l] * e1[0][l] + e0[1][l] * e1[1][l] + e0[2][l] * e1[2][l]).clamp(-1.0, 1.0);
+    }
+    acos_l(&cos)
+}
+
+/// The unit edges of [`corner_angles`] once per edge: `out[j]` gets the edge from the
+/// vertex at `p1` (normal `n`) to `positions[xs[j]]`, projected and normalised with the
+/// same operations, so a fan whose corners share an edge computes it once.
+pub(super) fn edge_units(n: Vec3, p1: Vec3, xs: &[u32], positions: &[Vec3], out: &mut [Vec3]) {
+    for (xs, out) in xs.chunks(LANES).zip(out.chunks_mut(LANES)) {
+        let mut e = [[0.0; LANES]; 3];
+        for (l, &x) in xs.iter().enumerate() {
+            let d = positions[x as usize] - p1;
+            e[0][l] = d.x;
+            e[1][l] = d.y;
+            e[2][l] = d.z;
+        }
+        let u = normalize_l(&project_l(&e, n));
+        for (l, o) in out.iter_mut().enumerate() {
+            *o = Vec3::new(u[0][l], u[1][l], u[2][l]);
+        }
+    }
+}
+
+/// The corner angle between two unit edges of [`edge_units`] (the corner's edge to its
+/// next vertex first), as [`corner_angles`] computes it.
+#[inline]
+pub(super) fn corner_angle(e0: Vec3, e1: Vec3) -> f32 {
+    fast_acos(dot(e0, e1).clamp(-1.0, 1.0))
 }
 
 #[cfg(test)]
 mod tests {
-    use super::super::{fast_acos, project};
+    use super::super::project;
     use super::*;
 
     /// The lane-wise terms are the scalar reference operations bit for bit, on random
@@ -335,12 +402,35 @@ mod tests {
                 let angle = fast_acos(dot(e0, e1).clamp(-1.0, 1.0));
                 scalar.push((normalize_or_keep(project(v[2], n)), project(v[3], n), angle));
             }
-            let terms = corner_terms(n, &input);
+            let st = st_terms(n, &input.v[2], &input.v[3]);
+            let angles = corner_angles(n, &input.v[0], &input.v[1]);
+            // The shared-edge path: the edges once each, then the angle from them.
+            let p1 = Vec3::new(value(), value(), value());
+            let mut positions = Vec::new();
+            for l in 0..LANES {
+                positions.push(p1 + input.get(0, l));
+                positions.push(p1 + input.get(1, l));
+            }
+            let xs: Vec<u32> = (0..2 * LANES as u32).collect();
+            let mut units = vec![Vec3::ZERO; xs.len()];
+            edge_units(n, p1, &xs, &positions, &mut units);
             for (l, (s, t, angle)) in scalar.into_iter().enumerate() {
                 let bits = |v: Vec3| v.to_array().map(f32::to_bits);
-                assert_eq!(bits(terms.get(0, l)), bits(s));
-                assert_eq!(bits(terms.get(1, l)), bits(t));
-                assert_eq!(terms.angle[l].to_bits(), angle.to_bits());
+                assert_eq!(bits(st.get(0, l)), bits(s));
+                assert_eq!(bits(st.get(1, l)), bits(t));
+                assert_eq!(angles[l].to_bits(), angle.to_bits());
+                let (e0, e1) = (positions[2 * l] - p1, positions[2 * l + 1] - p1);
+                let scalar_shared = fast_acos(
+                    dot(
+                        normalize_or_keep(project(e0, n)),
+                        normalize_or_keep(project(e1, n)),
+                    )
+                    .clamp(-1.0, 1.0),
+                );
+                assert_eq!(
+                    corner_angle(units[2 * l], units[2 * l + 1]).to_bits(),
+                    scalar_shared.to_bits()
+                );
             }
         }
     }

@@ -2,9 +2,11 @@
 //! reference's triangle order where group-with-any triangles make the order matter, one fan
 //! at a time (in parallel) where they do not.
 
+use std::sync::atomic::{AtomicU32, Ordering};
+
 use glam::{Vec3, Vec4};
 
-use super::evaluate::{Geometry, Member, Sink, evaluate_group};
+use super::evaluate::{Geometry, Member, Sink, corner_angle, edge_units, evaluate_group};
 use super::{NONE, Triangle};
 
 /// Step 3 over all edges: each corner slot's neighbour triangle across its edge (edge k
@@ -123,8 +125,8 @@ fn flood(neighbour: &[u32], tri_w: &[[u32; 3]], tris: &mut [Triangle]) -> (Group
 
 /// Steps 3–5 in the reference's order: neighbours over all edges, groups found corner by
 /// corner in triangle order (so group-with-any triangles take the orientation of the first
-/// group to reach them), then every group evaluated. Returns, per good corner slot, the
-/// index of its member entry (NONE if no group reached it), and the frame of every entry.
+/// group to reach them), then every group evaluated. Returns every good corner slot's
+/// frame.
 pub(super) fn groups_in_triangle_order(
     start: &[u32],
     corner_of: &[u32],
@@ -132,7 +134,7 @@ pub(super) fn groups_in_triangle_order(
     tris: &mut [Triangle],
     positions: &[Vec3],
     normals: &[Vec3],
-) -> (Vec<u32>, Vec<Vec4>) {
+) -> Frames {
     let neighbour = pair_edges(start, corner_of, tri_w);
     let (groups, member_of) = flood(&neighbour, tri_w, tris);
     drop(neighbour);
@@ -142,7 +144,12 @@ pub(super) fn groups_in_triangle_order(
         positions,
         normals,
     };
-    (member_of, evaluate_groups(&groups, &geometry))
+    Frames {
+        member_of: member_of.into_iter().map(AtomicU32::new).collect(),
+        blocks: vec![evaluate_groups(&groups, &geometry)],
+        // Every welded vertex (a u32) shifted by 32 is block 0.
+        shift: 32,
+    }
 }
 
 /// Step 5 for every group, in parallel: the frames aligned with `groups.members`.
@@ -165,7 +172,7 @@ fn evaluate_groups(groups: &Groups, geometry: &Geometry<'_>) -> Vec<Vec4> {
             w,
             geometry,
             scratch,
-            false,
+            None,
             Sink::PerMember(out),
         );
     };
@@ -194,9 +201,9 @@ fn evaluate_groups(groups: &Groups, geometry: &Geometry<'_>) -> Vec<Vec4> {
 /// parallel. Groups at a vertex only ever cross the edges incident to it, and all the edges
 /// of one key {v, x} lie in v's fan, so each fan pairs its own edges (with the reference's
 /// greedy rule, in triangle order), floods its groups and evaluates them, writing only its
-/// own range of the per-vertex corner list. Without group-with-any triangles the
-/// reference's groups do not depend on the order they are found in, so the result is the
-/// same. Returns what [`groups_in_triangle_order`] returns.
+/// own corners' entries of the result. Without group-with-any triangles the reference's
+/// groups do not depend on the order they are found in, so the result is the same as
+/// [`groups_in_triangle_order`]'s.
 ///
 /// Fans of at most `small_fan` corners (capped at [`SMALL_FAN`]) take [`small_fan`]'s
 /// path; the tests pass 0 to prove both paths give the same bits.
@@ -208,7 +215,7 @@ pub(super) fn groups_per_fan(
     positions: &[Vec3],
     normals: &[Vec3],
     small_fan: usize,
-) -> (Vec<u32>, Vec<Vec4>) {
+) -> Frames {
     let vcount = start.len() - 1;
     let geometry = Geometry {
         tris,
@@ -216,34 +223,29 @@ pub(super) fn groups_per_fan(
         positions,
         normals,
     };
-    // Per position of the corner list: the block-local index of its frame.
-    let mut ids = vec![NONE; corner_of.len()];
+    let member_of: Vec<AtomicU32> = (0..3 * tri_w.len()).map(|_| AtomicU32::new(NONE)).collect();
     // Blocks of vertices with contiguous ranges of the corner list, for the parallel split;
-    // each interns its frames in its own list.
-    const BLOCK: usize = 2048;
+    // each interns its frames in its own list, which the result keeps as it is.
     let mut blocks: Vec<Block<'_>> = Vec::new();
-    let (mut slots_rest, mut ids_rest) = (corner_of.as_mut_slice(), ids.as_mut_slice());
-    for v0 in (0..vcount).step_by(BLOCK) {
-        let v1 = (v0 + BLOCK).min(vcount);
+    let mut slots_rest = corner_of.as_mut_slice();
+    for v0 in (0..vcount).step_by(Frames::BLOCK) {
+        let v1 = (v0 + Frames::BLOCK).min(vcount);
         let len = (start[v1] - start[v0]) as usize;
         let (a, b) = std::mem::take(&mut slots_rest).split_at_mut(len);
-        let (c, d) = std::mem::take(&mut ids_rest).split_at_mut(len);
         blocks.push(Block {
             v0,
             slots: a,
-            ids: c,
             frames: Vec::new(),
         });
         slots_rest = b;
-        ids_rest = d;
     }
     let run = |scratch: &mut FanScratch, block: &mut Block<'_>| {
-        let v1 = (block.v0 + BLOCK).min(vcount);
+        let v1 = (block.v0 + Frames::BLOCK).min(vcount);
         let base = start[block.v0] as usize;
         for v in block.v0..v1 {
             let range = start[v] as usize - base..start[v + 1] as usize - base;
             let sink = Sink::Interned {
-                ids: &mut block.ids[range.clone()],
+                member_of: &member_of,
                 frames: &mut block.frames,
             };
             fan(
@@ -268,25 +270,40 @@ pub(super) fn groups_per_fan(
         let mut scratch = FanScratch::default();
         blocks.iter_mut().for_each(|b| run(&mut scratch, b));
     }
-    // One frame list, and every slot's index into it.
-    let mut member_of = vec![NONE; 3 * tri_w.len()];
-    let mut frames = Vec::with_capacity(blocks.iter().map(|b| b.frames.len()).sum());
-    for block in &blocks {
-        let offset = frames.len() as u32;
-        for (&slot, &id) in block.slots.iter().zip(block.ids.iter()) {
-            member_of[slot as usize] = offset + id;
-        }
-        frames.extend_from_slice(&block.frames);
+    Frames {
+        member_of,
+        blocks: blocks.into_iter().map(|b| b.frames).collect(),
+        shift: Frames::BLOCK.trailing_zeros(),
     }
-    (member_of, frames)
+}
+
+/// Step 5's frames, per good corner slot: slot `s` at welded vertex `v` has frame
+/// `blocks[v >> shift][member_of[s]]` (none where `member_of[s]` is NONE: no group
+/// reached it). [`groups_per_fan`] keeps one frame list per block of [`Frames::BLOCK`]
+/// vertices, the list its thread filled; [`groups_in_triangle_order`] one list.
+pub(super) struct Frames {
+    member_of: Vec<AtomicU32>,
+    blocks: Vec<Vec<Vec4>>,
+    shift: u32,
+}
+
+impl Frames {
+    /// Vertices per block of [`groups_per_fan`] (a power of two).
+    const BLOCK: usize = 2048;
+
+    /// The frame of good corner slot `slot`, at welded vertex `v`.
+    #[inline]
+    pub(super) fn get(&self, slot: usize, v: u32) -> Option<Vec4> {
+        let m = self.member_of[slot].load(Ordering::Relaxed);
+        (m != NONE).then(|| self.blocks[(u64::from(v) >> self.shift) as usize][m as usize])
+    }
 }
 
 /// A range of vertices of [`groups_per_fan`]: their corner slots (reordered group by group
-/// by [`fan`]), each slot's block-local frame index, and the block's frames.
+/// by [`fan`]) and the block's frames.
 struct Block<'a> {
     v0: usize,
     slots: &'a mut [u32],
-    ids: &'a mut [u32],
     frames: Vec<Vec4>,
 }
 
@@ -396,18 +413,19 @@ pub(super) fn fan(
         *dst = s.original[m as usize];
     }
     let bounds = s.starts.iter().copied();
-    evaluate_fan_groups(v, slots, bounds, geo, &mut s.members, false, out);
+    evaluate_fan_groups(v, slots, bounds, geo, &mut s.members, None, out);
 }
 
 /// Step 5 for each group of a fan: group `i` is `slots[bounds[i]..bounds[i + 1]]`, with
-/// the orientation of its first member's triangle as w.
+/// the orientation of its first member's triangle as w; `angles`, where given, are the
+/// slots' corner angles and each group's slots ascend (see [`evaluate_group`]).
 fn evaluate_fan_groups(
     v: u32,
     slots: &[u32],
     bounds: impl Iterator<Item = usize>,
     geo: &Geometry<'_>,
     scratch: &mut Vec<Member>,
-    sorted: bool,
+    angles: Option<&[f32]>,
     mut out: Sink<'_>,
 ) {
     let mut bounds = bounds.peekable();
@@ -418,7 +436,8 @@ fn evaluate_fan_groups(
         } else {
             -1.0
         };
-        evaluate_group(members, v, w, geo, scratch, sorted, out.range(a..b));
+        let angles = angles.map(|angles| &angles[a..b]);
+        evaluate_group(members, v, w, geo, scratch, angles, out.range(a..b));
     }
 }
 
@@ -464,6 +483,30 @@ fn small_fan(v: u32, slots: &mut [u32], out: Sink<'_>, geo: &Geometry<'_>, s: &m
             across[b][0] = a as u32;
         }
     }
+    // Each edge's unit vector once: a member's incoming edge paired with an earlier
+    // member's outgoing edge is that edge (the same other end point, so the same bits).
+    let mut xs = [0u32; 2 * SMALL_FAN];
+    let mut out_e = [0u8; SMALL_FAN];
+    let mut in_e = [0u8; SMALL_FAN];
+    let mut edges = 0usize;
+    for m in 0..k {
+        out_e[m] = edges as u8;
+        xs[edges] = out_x[m];
+        edges += 1;
+    }
+    for m in 0..k {
+        let b = across[m][1];
+        if b != NONE {
+            in_e[m] = out_e[b as usize];
+        } else {
+            in_e[m] = edges as u8;
+            xs[edges] = in_x[m];
+            edges += 1;
+        }
+    }
+    let mut units = [Vec3::ZERO; 2 * SMALL_FAN];
+    let (n, p1) = (geo.normals[v as usize], geo.positions[v as usize]);
+    edge_units(n, p1, &xs[..edges], geo.positions, &mut units[..edges]);
     // Flood groups of one orientation through the pairs, numbered by their first member.
     let mut group_of = [NONE; SMALL_FAN];
     let mut sizes = [0u32; SMALL_FAN + 1];
@@ -508,11 +551,15 @@ fn small_fan(v: u32, slots: &mut [u32], out: Sink<'_>, geo: &Geometry<'_>, s: &m
     let mut fill = sizes;
     let mut original = [0u32; SMALL_FAN];
     original[..k].copy_from_slice(slots);
+    let mut angles = [0.0f32; SMALL_FAN];
     for m in 0..k {
         let g = group_of[m] as usize;
-        slots[fill[g] as usize] = original[m];
+        let at = fill[g] as usize;
+        slots[at] = original[m];
+        angles[at] = corner_angle(units[out_e[m] as usize], units[in_e[m] as usize]);
         fill[g] += 1;
     }
     let bounds = sizes[..=groups].iter().map(|&b| b as usize);
-    evaluate_fan_groups(v, slots, bounds, geo, &mut s.members, true, out);
+    let angles = Some(&angles[..k]);
+    evaluate_fan_groups(v, slots, bounds, geo, &mut s.members, angles, out);
 }

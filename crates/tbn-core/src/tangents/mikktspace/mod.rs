@@ -25,6 +25,9 @@
 //!    triangles, projected on the vertex's tangent plane, summed with the corner angle of
 //!    the edges projected on that plane as weight, then normalised. Sums run in ascending
 //!    triangle order, as in the reference, so the result is independent of thread count.
+//!    A fan computes each projected unit edge once, for both corners that share it (the
+//!    same operations on the same bits, so the same result). Each frame is stored once
+//!    per group, and each corner keeps its frame's index, written by its own fan.
 //!    The 180° threshold's subgroups are found in O(k) when every member lies within 60° of
 //!    the first (then every pair passes), pairwise as in the reference otherwise.
 //! 6. **Degenerate triangles** copy the frame of the first healthy corner at the same
@@ -150,15 +153,21 @@ pub(crate) fn fast_acos(x: f32) -> f32 {
     if x < 0.0 { std::f32::consts::PI - r } else { r }
 }
 
-/// Step 2's result: the healthy triangles in triangle order with their corners' welded
-/// vertices (welded vertices share position and normal bits, so these also address those)
-/// and their data, and the degenerate ones.
+/// Step 2's result: the healthy triangles in triangle order (*good* triangle `g` is
+/// triangle `slot_of_face⁻¹(g)`) with their corners' welded vertices (welded vertices
+/// share position and normal bits, so these also address those) and their data, and the
+/// degenerate ones.
 struct Classified {
-    good: Vec<u32>,
+    slot_of_face: SlotOfFace,
     tri_w: Vec<[u32; 3]>,
     tris: Vec<Triangle>,
     degenerate: Vec<u32>,
 }
+
+/// Each triangle's good slot: `None` where every triangle is good (slot = triangle, the
+/// common case, which needs no table), otherwise a table with NONE for the degenerate and
+/// non-finite triangles.
+type SlotOfFace = Option<Vec<u32>>;
 
 /// Step 2: sorts triangles into non-finite (reported), degenerate and healthy ones, and
 /// computes the healthy ones' data (in parallel).
@@ -202,8 +211,15 @@ fn classify(input: &Prepared<'_>, welded: &[u32], report: &mut TangentReport) ->
         .filter(|(_, t)| t.group_with_any)
         .map(|(&f, _)| f)
         .collect();
+    let slot_of_face = (good.len() != face_count).then(|| {
+        let mut slot_of_face = vec![NONE; face_count];
+        for (g, &f) in good.iter().enumerate() {
+            slot_of_face[f as usize] = g as u32;
+        }
+        slot_of_face
+    });
     Classified {
-        good,
+        slot_of_face,
         tri_w,
         tris,
         degenerate,
@@ -239,11 +255,8 @@ fn corner_buckets(tri_w: &[[u32; 3]], vertex_count: usize) -> (Vec<u32>, Vec<u32
 struct Solved<'a> {
     input: &'a Prepared<'a>,
     welded: Vec<u32>,
-    /// Per good corner slot: its entry in `member_frame` (NONE if no group reached it).
-    member_of: Vec<u32>,
-    member_frame: Vec<Vec4>,
-    /// Good slot of every triangle (NONE for degenerate and non-finite ones).
-    slot_of_face: Vec<u32>,
+    frames: groups::Frames,
+    slot_of_face: SlotOfFace,
     /// Per welded vertex, its first healthy corner slot (empty without degenerate
     /// triangles).
     first: Vec<u32>,
@@ -251,16 +264,16 @@ struct Solved<'a> {
 }
 
 impl Solved<'_> {
-    fn frame_of_slot(&self, slot: usize) -> Option<Vec4> {
-        let m = self.member_of[slot];
-        (m != NONE).then(|| self.member_frame[m as usize])
-    }
-
     /// Corner `c`'s frame; `None` where the method has none (the caller falls back).
     fn frame_of(&self, c: usize) -> Option<Vec4> {
-        let g = self.slot_of_face[c / 3];
+        // The welded vertex of corner c (for a good triangle, its `tri_w` entry).
+        let v = self.welded[self.input.indices[c] as usize];
+        let g = match &self.slot_of_face {
+            None => (c / 3) as u32,
+            Some(table) => table[c / 3],
+        };
         if g != NONE {
-            return self.frame_of_slot(3 * g as usize + c % 3);
+            return self.frames.get(3 * g as usize + c % 3, v);
         }
         // Non-finite triangles get nothing (their slot is NONE and their vertices may have
         // welded with healthy ones; they must not borrow through NaN data).
@@ -274,10 +287,9 @@ impl Solved<'_> {
         }
         // 6. Degenerate triangles borrow from the first healthy corner at their welded
         // vertex.
-        let v = self.welded[self.input.indices[c] as usize];
         let src = self.first.get(v as usize).copied()?;
         (src != NONE)
-            .then(|| self.frame_of_slot(src as usize))
+            .then(|| self.frames.get(src as usize, v))
             .flatten()
     }
 }
@@ -291,13 +303,12 @@ fn solve<'a>(input: &'a Prepared<'a>) -> Solved<'a> {
 fn solve_with<'a>(input: &'a Prepared<'a>, small_fan: usize) -> Solved<'a> {
     let positions = &*input.positions;
     let normals = input.normals;
-    let indices = input.indices;
     let mut report = TangentReport::default();
     // 1. weld
     let welded = weld::weld(positions, normals, &input.uvs);
     // 2. classify
     let Classified {
-        good,
+        slot_of_face,
         tri_w,
         mut tris,
         degenerate,
@@ -306,17 +317,13 @@ fn solve_with<'a>(input: &'a Prepared<'a>, small_fan: usize) -> Solved<'a> {
     let vcount = positions.len();
     let (start, corner_of) = corner_buckets(&tri_w, vcount);
     let any_group_with_any = tris.iter().any(|t| t.group_with_any);
-    let (member_of, member_frame) = if any_group_with_any {
+    let frames = if any_group_with_any {
         groups::groups_in_triangle_order(&start, &corner_of, &tri_w, &mut tris, positions, normals)
     } else {
         groups::groups_per_fan(
             &start, corner_of, &tri_w, &tris, positions, normals, small_fan,
         )
     };
-    let mut slot_of_face = vec![NONE; indices.len() / 3];
-    for (g, &f) in good.iter().enumerate() {
-        slot_of_face[f as usize] = g as u32;
-    }
     let mut first = Vec::new();
     if !degenerate.is_empty() {
         first = vec![NONE; vcount];
@@ -331,8 +338,7 @@ fn solve_with<'a>(input: &'a Prepared<'a>, small_fan: usize) -> Solved<'a> {
     Solved {
         input,
         welded,
-        member_of,
-        member_frame,
+        frames,
         slot_of_face,
         first,
         report,
