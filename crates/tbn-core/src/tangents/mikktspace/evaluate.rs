@@ -105,6 +105,12 @@ pub(super) fn evaluate_group(
     mut out: Sink<'_>,
 ) {
     let n = geo.normals[v as usize];
+    if let Some(angles) = angles
+        && let Some(frame) = one_subgroup_sum(members, angles, n, w, geo)
+    {
+        out.all(members, frame);
+        return;
+    }
     let p1 = geo.positions[v as usize];
     scratch.clear();
     scratch.resize(members.len(), Member::default());
@@ -183,6 +189,47 @@ pub(super) fn evaluate_group(
             sum_members(list, w, |b| joins(a, b)),
         );
     }
+}
+
+/// [`evaluate_group`]'s common case in one pass, for members in ascending order with their
+/// corner angles: the angle-weighted sum of every member's projected s, in member order
+/// (the sums' order in [`sum_members`], so the same bits), provided that no member is
+/// group-with-any and every member is within 60° of the first one (the test of
+/// [`evaluate_group`]); `None` otherwise, for the general path.
+fn one_subgroup_sum(
+    members: &[u32],
+    angles: &[f32],
+    n: Vec3,
+    w: f32,
+    geo: &Geometry<'_>,
+) -> Option<Vec4> {
+    let mut acc = Vec3::ZERO;
+    let (mut fs, mut ft) = (Vec3::ZERO, Vec3::ZERO);
+    for (chunk, (slots, angles)) in members.chunks(LANES).zip(angles.chunks(LANES)).enumerate() {
+        let mut s = [[0.0; LANES]; 3];
+        let mut t = [[0.0; LANES]; 3];
+        for (l, &slot) in slots.iter().enumerate() {
+            let tri = &geo.tris[(slot / 3) as usize];
+            if tri.group_with_any {
+                return None;
+            }
+            for axis in 0..3 {
+                s[axis][l] = tri.s[axis];
+                t[axis][l] = tri.t[axis];
+            }
+        }
+        let st = st_terms(n, &s, &t);
+        for (l, &angle) in angles.iter().enumerate() {
+            let (s, t) = (st.get(0, l), st.get(1, l));
+            if chunk == 0 && l == 0 {
+                (fs, ft) = (s, t);
+            } else if !(dot(s, fs) > 0.5 && within_60(t, ft)) {
+                return None;
+            }
+            acc += s * angle;
+        }
+    }
+    Some(Vec4::from((normalize_or_keep(acc), w)))
 }
 
 /// cos ∠(a, b) > 0.5 without normalising: a·b > 0 and (a·b)² > |a|²|b|²/4.
