@@ -23,6 +23,19 @@ pub(crate) fn method_name(m: Option<TangentMethod>) -> &'static str {
     m.map_or(AS_LOADED, TangentMethod::name)
 }
 
+/// A combo box named `label` choosing the tangents as loaded (`None`) or a method.
+pub(crate) fn method_combo(ui: &mut egui::Ui, label: &str, value: &mut Option<TangentMethod>) {
+    egui::ComboBox::from_label(label)
+        .selected_text(method_name(*value))
+        .show_ui(ui, |ui| {
+            ui.selectable_value(value, None, method_name(None));
+            for m in TangentMethod::ALL {
+                ui.selectable_value(value, Some(m), m.name())
+                    .on_hover_text(m.about());
+            }
+        });
+}
+
 /// One primitive's comparison.
 #[derive(Clone, Debug)]
 pub(crate) struct ComparisonRow {
@@ -136,15 +149,7 @@ impl Inspector {
     pub(crate) fn comparison_ui(&mut self, ui: &mut egui::Ui) {
         ui.heading("Method comparison");
         let s = &mut self.settings;
-        egui::ComboBox::from_label("A")
-            .selected_text(method_name(s.cmp_a))
-            .show_ui(ui, |ui| {
-                ui.selectable_value(&mut s.cmp_a, None, method_name(None));
-                for m in TangentMethod::ALL {
-                    ui.selectable_value(&mut s.cmp_a, Some(m), m.name())
-                        .on_hover_text(m.about());
-                }
-            });
+        method_combo(ui, "A", &mut s.cmp_a);
         egui::ComboBox::from_label("B (reference)")
             .selected_text(method_name(Some(s.cmp_b)))
             .show_ui(ui, |ui| {

@@ -3,10 +3,9 @@
 //! model, where they are seen. Closing it turns the seam doctor off.
 
 use eframe::egui;
-use tbn_core::TangentMethod;
 
 use super::Inspector;
-use super::comparison::method_name;
+use super::comparison::method_combo;
 use super::seams_panel::{LISTED, SCALE_TOP_DEG, heat};
 
 /// Height of the ranked list before it scrolls, points (the clicked chain's numbers
@@ -49,15 +48,7 @@ impl Inspector {
 
     fn seams_window_ui(&mut self, ui: &mut egui::Ui) {
         let s = &mut self.settings;
-        egui::ComboBox::from_label("tangents")
-            .selected_text(method_name(s.seams_method))
-            .show_ui(ui, |ui| {
-                ui.selectable_value(&mut s.seams_method, None, method_name(None));
-                for m in TangentMethod::ALL {
-                    ui.selectable_value(&mut s.seams_method, Some(m), m.name())
-                        .on_hover_text(m.about());
-                }
-            });
+        method_combo(ui, "tangents", &mut s.seams_method);
         ui.add(egui::Slider::new(&mut s.seams_mip, 0..=6).text("mip level (0 = up close)"));
         ui.horizontal_wrapped(|ui| {
             ui.checkbox(&mut s.flip_green, "flip green");

@@ -206,19 +206,16 @@ fn one_subgroup_sum(
     let mut acc = Vec3::ZERO;
     let (mut fs, mut ft) = (Vec3::ZERO, Vec3::ZERO);
     for (chunk, (slots, angles)) in members.chunks(LANES).zip(angles.chunks(LANES)).enumerate() {
-        let mut s = [[0.0; LANES]; 3];
-        let mut t = [[0.0; LANES]; 3];
+        let mut input = Lanes::<2>::default();
         for (l, &slot) in slots.iter().enumerate() {
             let tri = &geo.tris[(slot / 3) as usize];
             if tri.group_with_any {
                 return None;
             }
-            for axis in 0..3 {
-                s[axis][l] = tri.s[axis];
-                t[axis][l] = tri.t[axis];
-            }
+            input.set(0, l, tri.s);
+            input.set(1, l, tri.t);
         }
-        let st = st_terms(n, &s, &t);
+        let st = st_terms(n, &input.v[0], &input.v[1]);
         for (l, &angle) in angles.iter().enumerate() {
             let (s, t) = (st.get(0, l), st.get(1, l));
             if chunk == 0 && l == 0 {
