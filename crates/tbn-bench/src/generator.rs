@@ -121,10 +121,10 @@ pub enum Output {
 }
 
 impl Output {
-    /// The frame of corner `c`.
-    pub fn corner(&self, c: usize) -> Vec4 {
+    /// The frame of corner `c`; `indices` is the index list the output was made from.
+    pub fn corner(&self, indices: &[u32], c: usize) -> Vec4 {
         match self {
-            Output::Frames(f) => f.corner(c),
+            Output::Frames(f) => f.corner(indices, c),
             Output::Corners(v) => v[c],
         }
     }
@@ -132,29 +132,32 @@ impl Output {
     /// Corners.
     pub fn len(&self) -> usize {
         match self {
-            Output::Frames(f) => f.indices.len(),
+            Output::Frames(f) => f.corner_count,
             Output::Corners(v) => v.len(),
         }
     }
 
-    /// A 64-bit FNV-1a hash of the output's bits (tangents, then the index list of split
-    /// output), so that two builds can be shown to give the same bits: `profile` prints it.
-    pub fn digest(&self) -> u64 {
+    /// A 64-bit FNV-1a hash of the output's bits (tangents, then the whole index list over
+    /// the output vertices of split output, `indices` with the remap applied), so that two
+    /// builds can be shown to give the same bits: `profile` prints it.
+    pub fn digest(&self, indices: &[u32]) -> u64 {
         let mut h: u64 = 0xcbf2_9ce4_8422_2325;
         let mut eat = |x: u32| {
             for b in x.to_le_bytes() {
                 h = (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
             }
         };
-        let (tangents, indices): (&[Vec4], &[u32]) = match self {
-            Output::Frames(f) => (&f.tangents, &f.indices),
-            Output::Corners(v) => (v, &[]),
+        let tangents: &[Vec4] = match self {
+            Output::Frames(f) => &f.tangents,
+            Output::Corners(v) => v,
         };
         tangents
             .iter()
             .flat_map(|t| t.to_array())
             .for_each(|x| eat(x.to_bits()));
-        indices.iter().for_each(|&i| eat(i));
+        if let Output::Frames(f) = self {
+            (0..f.corner_count).for_each(|c| eat(f.corner_vertex(indices, c)));
+        }
         h
     }
 
@@ -165,7 +168,9 @@ impl Output {
         };
         match (self, other) {
             (Output::Frames(a), Output::Frames(b)) => {
-                a.indices == b.indices && bits(&a.tangents) == bits(&b.tangents)
+                a.remapped == b.remapped
+                    && a.copy_of == b.copy_of
+                    && bits(&a.tangents) == bits(&b.tangents)
             }
             (Output::Corners(a), Output::Corners(b)) => bits(a) == bits(b),
             _ => false,

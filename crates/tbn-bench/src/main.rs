@@ -240,14 +240,14 @@ fn row(
         Some(e) => metrics::shading_p99(
             idx.len(),
             |c| normals[idx[c] as usize],
-            |c| Some(f.corner(c)),
+            |c| Some(f.corner(idx, c)),
             |c| e[idx[c] as usize],
         ),
         None => metrics::shading_p99(
             idx.len(),
             |c| normals[idx[c] as usize],
-            |c| Some(f.corner(c)),
-            |c| Some(reference.corner(c)),
+            |c| Some(f.corner(idx, c)),
+            |c| Some(reference.corner(idx, c)),
         ),
     };
     let is_reference = v.generator == Generator::REFERENCE;
@@ -267,7 +267,7 @@ fn row(
         mtri_per_s: tris as f64 / timing.median_ms / 1e3,
         peak_extra_bytes: peak_counted.then_some(timing.peak),
         output_tangent_bytes: mesh.primitive.vertex_count() * 16,
-        vs_reference: (!is_reference).then(|| metrics::vs_reference(f, reference)),
+        vs_reference: (!is_reference).then(|| metrics::vs_reference(f, reference, idx)),
         vs_analytic,
         shading_deg_p99: Some(shading),
         bitwise_equal_to_one_thread: bitwise,
@@ -368,7 +368,7 @@ fn profile(args: &[String]) -> Result<()> {
             ..v
         },
     )?;
-    let vs = metrics::vs_reference(&out, &reference);
+    let vs = metrics::vs_reference(&out, &reference, &mesh.primitive.indices);
     let tris = mesh.primitive.triangle_count();
     eprintln!(
         "{} on {} ({tris} triangles, {threads} threads): median {:.2} ms of {runs}, {:.2} Mtri/s, \
@@ -382,7 +382,7 @@ fn profile(args: &[String]) -> Result<()> {
         timing.peak as f64 / (mesh.primitive.vertex_count() * 16) as f64,
         vs.angle_deg_max,
         100.0 * vs.w_mismatch_fraction,
-        out.digest()
+        out.digest(&mesh.primitive.indices)
     );
     Ok(())
 }

@@ -37,13 +37,13 @@ fn percentile(values: &mut [f32], q: f64) -> f32 {
     *values.select_nth_unstable_by(k, f32::total_cmp).1
 }
 
-/// Per-corner comparison with the reference result.
-pub fn vs_reference(f: &Output, reference: &Output) -> VsReference {
+/// Per-corner comparison with the reference result, both made from `indices`.
+pub fn vs_reference(f: &Output, reference: &Output, indices: &[u32]) -> VsReference {
     let n = f.len();
     let mut angles = Vec::with_capacity(n);
     let mut w = 0usize;
     for c in 0..n {
-        let (a, b) = (f.corner(c), reference.corner(c));
+        let (a, b) = (f.corner(indices, c), reference.corner(indices, c));
         angles.push(angle_deg(a.truncate(), b.truncate()));
         w += usize::from(a.w != b.w);
     }
@@ -60,7 +60,7 @@ pub fn vs_analytic(f: &Output, indices: &[u32], exact: &[Option<Vec4>]) -> VsAna
     let mut angles = Vec::with_capacity(indices.len());
     for (c, &v) in indices.iter().enumerate() {
         if let Some(e) = exact[v as usize] {
-            angles.push(angle_deg(f.corner(c).truncate(), e.truncate()));
+            angles.push(angle_deg(f.corner(indices, c).truncate(), e.truncate()));
         }
     }
     let mean = angles.iter().map(|&a| a as f64).sum::<f64>() / angles.len().max(1) as f64;

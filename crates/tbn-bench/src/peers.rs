@@ -202,12 +202,13 @@ mod tests {
     fn peers_agree_with_the_reference_conventions() {
         let mesh = meshes::torus(20_000, true);
         let c = run(&mesh, Generator::Peer(Peer::MikkTSpaceC));
+        let idx = &mesh.primitive.indices;
         let bevy = run(&mesh, Generator::Ours(TangentMethod::MikkTSpaceReference));
         assert_eq!(c.len(), mesh.primitive.indices.len());
         assert!(c.bitwise_eq(&Output::Corners(
-            (0..bevy.len()).map(|k| bevy.corner(k)).collect()
+            (0..bevy.len()).map(|k| bevy.corner(idx, k)).collect()
         )));
-        let negative = (0..c.len()).filter(|&k| c.corner(k).w < 0.0).count();
+        let negative = (0..c.len()).filter(|&k| c.corner(idx, k).w < 0.0).count();
         assert!(
             negative > 0 && negative < c.len(),
             "both handednesses: {negative}"
@@ -223,7 +224,7 @@ mod tests {
             } else {
                 &run(&mesh, generator)
             };
-            let vs = crate::metrics::vs_reference(out, &c);
+            let vs = crate::metrics::vs_reference(out, &c, idx);
             assert_eq!(vs.w_mismatch_fraction, 0.0, "{}", generator.name());
             assert!(vs.angle_deg_max < max_deg, "{}: {vs:?}", generator.name());
         }
@@ -240,7 +241,7 @@ mod tests {
         for peer in Peer::ALL {
             let a = run(&mesh, Generator::Peer(peer));
             let b = run(&flipped, Generator::Peer(peer));
-            let vs = crate::metrics::vs_reference(&b, &a);
+            let vs = crate::metrics::vs_reference(&b, &a, idx);
             assert_eq!(vs.w_mismatch_fraction, 0.0, "{}", peer.name());
             assert!(vs.angle_deg_max < 1e-2, "{}: {vs:?}", peer.name());
         }

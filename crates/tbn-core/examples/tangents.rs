@@ -37,7 +37,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         );
         for method in methods {
             let f = tbn_core::generate(prim, &TangentOptions::new(method))?;
-            let s = AngleStats::per_corner(prim.indices.len(), |c| f.corner(c), |c| mikk.corner(c));
+            let idx = &prim.indices;
+            let s =
+                AngleStats::per_corner(idx.len(), |c| f.corner(idx, c), |c| mikk.corner(idx, c));
             eprintln!(
                 "  {:<30} vs mikktspace: w mismatches {:>6} / {}, angle p99 {:>8.4}°, max {:>8.4}°",
                 method.to_string(),

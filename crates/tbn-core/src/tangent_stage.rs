@@ -128,21 +128,41 @@ impl Resolved {
         }
     }
 
-    /// The triangle list over the output vertices: the primitive's own unless a method
-    /// split vertices.
-    #[must_use]
-    pub fn indices<'a>(&'a self, primitive: &'a Primitive) -> &'a [u32] {
+    /// The triangle list over the output vertices: the primitive's own (borrowed) unless a
+    /// method split vertices.
+    ///
+    /// # Errors
+    /// [`MeshError::AttributeCount`] when the frames were made for an index list of
+    /// another length than `primitive`'s.
+    pub fn indices<'a>(
+        &'a self,
+        primitive: &'a Primitive,
+    ) -> Result<std::borrow::Cow<'a, [u32]>, MeshError> {
         match self {
-            Resolved::Generated(f) => &f.indices,
-            Resolved::Stored(_) | Resolved::None => &primitive.indices,
+            Resolved::Generated(f) if !f.remapped.is_empty() => {
+                Ok(std::borrow::Cow::Owned(f.indices(&primitive.indices)?))
+            }
+            Resolved::Generated(f) if f.corner_count != primitive.indices.len() => {
+                Err(MeshError::AttributeCount {
+                    attribute: "index list".into(),
+                    count: primitive.indices.len(),
+                    expected: f.corner_count,
+                })
+            }
+            _ => Ok(std::borrow::Cow::Borrowed(&primitive.indices)),
         }
     }
 
     /// The frame of corner `c` (position `c` in the index list), if there are tangents.
     #[must_use]
     pub fn corner(&self, primitive: &Primitive, c: usize) -> Option<Vec4> {
-        let v = *self.indices(primitive).get(c)?;
-        self.tangents()?.get(v as usize).copied()
+        let indices = &primitive.indices;
+        match self {
+            Resolved::Generated(f) => {
+                (c < f.corner_count && c < indices.len()).then(|| f.corner(indices, c))
+            }
+            _ => self.tangents()?.get(*indices.get(c)? as usize).copied(),
+        }
     }
 
     /// `attribute` (one value per original vertex) for every output vertex.
@@ -282,11 +302,11 @@ mod tests {
         assert!(f.split_vertices > 0);
         let positions = t.resolved.expand(prim, &prim.positions).expect("expands");
         assert_eq!(positions.len(), f.tangents.len());
-        for (k, &v) in f.source_vertex.iter().enumerate() {
+        for (k, v) in f.source_vertices().enumerate() {
             assert_eq!(positions[k], prim.positions[v as usize]);
         }
         for c in 0..prim.indices.len() {
-            assert_eq!(t.resolved.corner(prim, c), Some(f.corner(c)));
+            assert_eq!(t.resolved.corner(prim, c), Some(f.corner(&prim.indices, c)));
         }
         assert!(t.resolved.expand(prim, &[1u8]).is_err());
         // Stored and no tangents: the attribute as it is.

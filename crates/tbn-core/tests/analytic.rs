@@ -20,12 +20,12 @@ fn error(mesh: &AnalyticMesh, method: TangentMethod) -> (f32, usize) {
     let f = run(&mesh.primitive, method);
     let mut max = 0.0f32;
     let mut w = 0;
-    for c in 0..f.indices.len() {
+    for c in 0..f.corner_count {
         let v = mesh.primitive.indices[c] as usize;
         let Some(exact) = mesh.exact[v] else {
             continue;
         };
-        let t = f.corner(c);
+        let t = f.corner(&mesh.primitive.indices, c);
         max = max.max(angle_deg(t, exact));
         if t.w != exact.w {
             w += 1;

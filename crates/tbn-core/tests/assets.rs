@@ -24,7 +24,7 @@ fn stored_vs_generated(file: &str, method: TangentMethod) -> Vec<AngleStats> {
         let s = AngleStats::per_corner(
             prim.indices.len(),
             |c| stored[prim.indices[c] as usize],
-            |c| f.corner(c),
+            |c| f.corner(&prim.indices, c),
         );
         eprintln!(
             "{file} mesh {m} primitive {}: {method}: w agrees on {}/{} corners, angle median {:.5}° p99 {:.5}° max {:.5}°",
@@ -107,7 +107,7 @@ fn raw_gltf_uvs_would_negate_w_everywhere() {
     let s = AngleStats::per_corner(
         prim.indices.len(),
         |c| stored[prim.indices[c] as usize],
-        |c| f.corner(c),
+        |c| f.corner(&prim.indices, c),
     );
     assert_eq!(s.w_mismatches, s.corners, "{s:?}");
 }
@@ -145,7 +145,7 @@ fn own_mikktspace_agrees_with_reference_on_assets() {
             }
             let ours = common::run(prim, TangentMethod::MikkTSpace);
             let reference = common::run(prim, TangentMethod::MikkTSpaceReference);
-            let a = common::compare(&ours, &reference);
+            let a = common::compare(&prim.indices, &ours, &reference);
             eprintln!("{file} mesh {m}: ours vs reference: {a:?}");
             assert_eq!(a.w_mismatches, 0, "{file} mesh {m}: {a:?}");
             assert!(a.max_angle_deg <= 0.001, "{file} mesh {m}: {a:?}");

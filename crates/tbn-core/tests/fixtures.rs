@@ -67,13 +67,20 @@ fn mirrored_pair_mikktspace_and_lengyel_split_the_seam() {
         TangentMethod::Lengyel(FaceWeighting::Area),
         TangentMethod::Lengyel(FaceWeighting::Angle),
     ] {
-        let f = run(&mirrored_pair(), method);
+        let mesh = mirrored_pair();
+        let f = run(&mesh, method);
         for c in 0..6 {
-            assert_eq!(f.corner(c), left, "{method} corner {c}");
+            assert_eq!(f.corner(&mesh.indices, c), left, "{method} corner {c}");
         }
         for c in 6..12 {
-            assert_eq!(f.corner(c), right, "{method} corner {c}");
+            assert_eq!(f.corner(&mesh.indices, c), right, "{method} corner {c}");
         }
+        // Only the right half's corners on the two shared vertices use the copies.
+        let remapped: Vec<u32> = f.remapped.iter().map(|r| r.corner).collect();
+        let expected: Vec<u32> = (6..12u32)
+            .filter(|&c| [1, 2].contains(&mesh.indices[c as usize]))
+            .collect();
+        assert_eq!(remapped, expected, "{method}");
         assert_eq!(f.split_vertices, 2, "{method}");
         assert_eq!(f.tangents.len(), 8, "{method}");
         // Original vertices keep their first corner's frame (both first used on the left).
@@ -204,7 +211,7 @@ fn extreme_scales_give_the_unit_scale_directions() {
             }
             // Only where the frame is well defined: on the mirror seam the seed's and
             // Lengyel's sums of +T and −T cancel, and their direction is rounding noise.
-            let a = compare_where(&f, &reference, |v| mesh.exact[v].is_some());
+            let a = compare_where(&p.indices, &f, &reference, |v| mesh.exact[v].is_some());
             assert_eq!(a.w_mismatches, 0, "{method} at {scale:e}: {a:?}");
             assert!(a.max_angle_deg < 1e-3, "{method} at {scale:e}: {a:?}");
             if scale.log2().fract() == 0.0 {
@@ -297,7 +304,9 @@ fn f64_precision_is_offered_and_agrees_on_clean_meshes() {
         .unwrap();
         // At the poles the fan's tangents cancel and their sum's direction is rounding
         // noise in either precision; compare where the frame is defined.
-        let a = compare_where(&f32_frames, &f64_frames, |v| mesh.exact[v].is_some());
+        let a = compare_where(&mesh.primitive.indices, &f32_frames, &f64_frames, |v| {
+            mesh.exact[v].is_some()
+        });
         assert_eq!(a.w_mismatches, 0);
         // Angle weighting's f32 acos is good to ~0.003° next to the poles.
         assert!(a.max_angle_deg < 1e-2, "{method}: {a:?}");

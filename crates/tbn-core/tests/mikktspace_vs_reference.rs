@@ -13,7 +13,7 @@ const MAX_DEG: f32 = 0.001;
 fn assert_agrees(p: &tbn_core::Primitive, what: &str) -> Agreement {
     let ours = run(p, TangentMethod::MikkTSpace);
     let reference = run(p, TangentMethod::MikkTSpaceReference);
-    let a = compare(&ours, &reference);
+    let a = compare(&p.indices, &ours, &reference);
     assert_eq!(a.w_mismatches, 0, "{what}: {a:?}");
     assert!(a.max_angle_deg <= MAX_DEG, "{what}: {a:?}");
     a
@@ -69,7 +69,8 @@ fn output_is_bitwise_identical_for_any_thread_count() {
     for n in [2, 3, 8] {
         let many = with_threads(n);
         assert_eq!(one.tangents, many.tangents, "{n} threads");
-        assert_eq!(one.indices, many.indices, "{n} threads");
+        assert_eq!(one.remapped, many.remapped, "{n} threads");
+        assert_eq!(one.copy_of, many.copy_of, "{n} threads");
     }
 }
 
@@ -92,7 +93,11 @@ fn per_corner_output_equals_the_split_output() {
         assert_eq!(corners.tangents.len(), p.indices.len(), "{what}");
         for (c, t) in corners.tangents.iter().enumerate() {
             let bits = |v: glam::Vec4| v.to_array().map(f32::to_bits);
-            assert_eq!(bits(*t), bits(frames.corner(c)), "{what}: corner {c}");
+            assert_eq!(
+                bits(*t),
+                bits(frames.corner(&p.indices, c)),
+                "{what}: corner {c}"
+            );
         }
         let mut expected = frames.report.clone();
         expected.unreferenced_vertices = 0;

@@ -43,8 +43,8 @@ proptest! {
         let moved = run(&q, TangentMethod::MikkTSpace);
         for (new_t, &old_t) in order.iter().enumerate() {
             for k in 0..3 {
-                let a = base.corner(3 * old_t + (k + shift) % 3);
-                let b = moved.corner(3 * new_t + k);
+                let a = base.corner(&p.indices, 3 * old_t + (k + shift) % 3);
+                let b = moved.corner(&q.indices, 3 * new_t + k);
                 prop_assert_eq!(a.w, b.w);
                 // Sums run in triangle order, so the bits may differ in the last place.
                 prop_assert!(angle_deg(a, b) < 1e-3, "{} vs {}", a, b);
@@ -71,11 +71,12 @@ proptest! {
         for method in UV_METHODS {
             let a = run(&mesh.primitive, method);
             let b = run(&rotated, method);
-            for c in 0..a.indices.len() {
-                let v = mesh.primitive.indices[c] as usize;
+            let idx = &mesh.primitive.indices;
+            for c in 0..a.corner_count {
+                let v = idx[c] as usize;
                 // On a mirror seam the seed's and Lengyel's sums cancel to rounding noise.
                 if mesh.exact[v].is_none() { continue; }
-                let (ta, tb) = (a.corner(c), b.corner(c));
+                let (ta, tb) = (a.corner(idx, c), b.corner(idx, c));
                 let expect = Vec4::from((r * ta.truncate(), ta.w));
                 prop_assert_eq!(expect.w, tb.w, "{} corner {}", method, c);
                 prop_assert!(angle_deg(expect, tb) < 2e-3, "{} corner {}: {} vs {}", method, c, expect, tb);
@@ -94,8 +95,8 @@ proptest! {
             if let Err(e) = f.check_guarantees(&p.view(0)) {
                 prop_assert!(false, "{}: {}", method, e);
             }
-            for (v, t) in f.tangents.iter().enumerate() {
-                let n = p.normals[f.source_vertex[v] as usize];
+            for (t, v) in f.tangents.iter().zip(f.source_vertices()) {
+                let n = p.normals[v as usize];
                 prop_assert!(t.truncate().dot(n).abs() < 1e-4, "{} {} n {}", method, t, n);
             }
         }

@@ -213,7 +213,9 @@ fn mikktspace(p: &Primitive) -> Vec<Vec4> {
 
 fn frames(p: &Primitive, method: TangentMethod) -> Vec<Vec4> {
     let f = tbn_core::generate(p, &TangentOptions::new(method)).expect("generates");
-    (0..p.indices.len()).map(|c| f.corner(c)).collect()
+    (0..p.indices.len())
+        .map(|c| f.corner(&p.indices, c))
+        .collect()
 }
 
 fn run(p: &Primitive, frames: &[Vec4], rgba: &[u8], flip_green: bool) -> SeamReport {

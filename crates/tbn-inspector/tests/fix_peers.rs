@@ -192,7 +192,7 @@ fn our_tangents_equal_gltf_transforms_corner_by_corner() {
                         // glTF Transform's MikkTSpace treats these triangles otherwise than
                         // the C reference does: compare them with the reference instead.
                         zero_area += 1;
-                        let r = reference.corner(c);
+                        let r = reference.corner(&pa.primitive.indices, c);
                         assert_eq!(t.w, r.w, "{} mesh {m} corner {c}", input.display());
                         worst_vs_reference = worst_vs_reference.max(angle_deg(t, r));
                         continue;

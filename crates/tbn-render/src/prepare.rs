@@ -170,9 +170,10 @@ fn method_diff(
     }
     let other = frames.frames(key, prim)?;
     let mut d = vec![0.0f32; t.len()];
-    for (c, &v) in resolved.indices(prim).iter().enumerate() {
+    for (c, &v) in resolved.indices(prim)?.iter().enumerate() {
         if let (Some(&a), Some(slot)) = (t.get(v as usize), d.get_mut(v as usize)) {
-            *slot = slot.max(tbn_core::diagnostics::frame_angle_deg(a, other.corner(c)));
+            let b = other.corner(&prim.indices, c);
+            *slot = slot.max(tbn_core::diagnostics::frame_angle_deg(a, b));
         }
     }
     Ok(Some(d))
@@ -388,7 +389,7 @@ fn prepare_primitive(
         tangents,
         bitangents,
         diff,
-        indices: resolved.indices(prim).to_vec(),
+        indices: resolved.indices(prim)?.into_owned(),
         transform: place.transform,
         base_texture: base,
         normal_texture: normal,
@@ -493,10 +494,9 @@ mod tests {
         let prim = &scene.meshes[0].primitives[0].primitive;
         assert_eq!(prim.uv_convention, tbn_core::UvConvention::BottomLeft);
         let uvs = prim.uvs(0).expect("UVs");
-        let split = tbn_core::generate(prim, &tbn_core::TangentOptions::default())
-            .expect("tangents")
-            .source_vertex;
-        for (k, &v) in split.iter().enumerate() {
+        let split =
+            tbn_core::generate(prim, &tbn_core::TangentOptions::default()).expect("tangents");
+        for (k, v) in split.source_vertices().enumerate() {
             let uv = uvs[v as usize];
             assert_eq!(p.primitives[0].uvs[k], Vec2::new(uv.x, 1.0 - uv.y));
         }

@@ -56,7 +56,7 @@ pub(super) fn lint(
         AngleStats::per_corner(
             indices.len(),
             |c| tangents[indices[c] as usize],
-            |c| m.corner(c),
+            |c| m.corner(indices, c),
         )
     });
     findings.extend(lint_findings(&lint, bad, mixed));

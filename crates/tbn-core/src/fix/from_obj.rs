@@ -197,7 +197,7 @@ fn primitive(
         };
     // The output's vertices: the input's, then the copies a split made.
     let source: Vec<u32> = match &frames {
-        Some(f) => f.source_vertex.clone(),
+        Some(f) => f.source_vertices().collect(),
         None => (0..p.positions.len() as u32).collect(),
     };
     let gather3 = |v: &[Vec3]| -> Vec<Vec3> { source.iter().map(|&i| v[i as usize]).collect() };
@@ -230,8 +230,12 @@ fn primitive(
         let a = ed.add_floats(&floats, "VEC4", 4);
         attributes.insert("TANGENT".into(), a.into());
     }
-    let indices = frames.as_ref().map_or(&p.indices[..], |f| &f.indices[..]);
-    let i = ed.add_indices(indices);
+    let indices = match &frames {
+        // Made from `p.indices`: the lengths agree.
+        Some(f) => std::borrow::Cow::Owned(f.indices(&p.indices)?),
+        None => std::borrow::Cow::Borrowed(&p.indices[..]),
+    };
+    let i = ed.add_indices(&indices);
     let mut out = json!({ "attributes": attributes, "indices": i });
     if let Some(m) = p.material {
         out["material"] = m.into();

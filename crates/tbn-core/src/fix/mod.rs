@@ -339,7 +339,7 @@ fn fix_primitive(
                     primitive: mp.index,
                     source,
                 })?;
-            split::write_frames(doc, ed, (m, mp.index), &frames)?;
+            split::write_frames(doc, ed, (m, mp.index), &frames, &p.indices)?;
             Ok(action)
         }
     }

@@ -36,12 +36,14 @@ fn named(doc: &Doc<'_>, (m, p): (usize, usize), e: ReadError) -> LoadError {
     }
 }
 
-/// Writes `frames` (made for primitive `p` of mesh `m`) into the document.
+/// Writes `frames` (made for primitive `p` of mesh `m`, whose index list is `indices`)
+/// into the document.
 pub(crate) fn write_frames(
     doc: &Doc<'_>,
     ed: &mut Editor,
     (m, p): (usize, usize),
     frames: &TangentFrames,
+    indices: &[u32],
 ) -> Result<(), LoadError> {
     let floats: Vec<f32> = frames.tangents.iter().flat_map(|t| t.to_array()).collect();
     let tangent = ed.add_floats(&floats, "VEC4", 4);
@@ -65,19 +67,28 @@ pub(crate) fn write_frames(
         .and_then(Value::as_array)
         .map(|t| t.iter().filter_map(|x| x.as_object().cloned()).collect())
         .unwrap_or_default();
+    let source: Vec<u32> = frames.source_vertices().collect();
     if split {
         for (name, index) in attributes.iter_mut().filter(|(n, _)| *n != "TANGENT") {
-            *index = expand(doc, ed, (m, p), index, name, &frames.source_vertex)?.into();
+            *index = expand(doc, ed, (m, p), index, name, &source)?.into();
         }
         for (t, target) in targets.iter_mut().enumerate() {
             for (name, index) in target.iter_mut() {
                 let what = format!("target {t} {name}");
-                *index = expand(doc, ed, (m, p), index, &what, &frames.source_vertex)?.into();
+                *index = expand(doc, ed, (m, p), index, &what, &source)?.into();
             }
         }
     }
     attributes.insert("TANGENT".into(), tangent.into());
-    let indices = split.then(|| ed.add_indices(&frames.indices));
+    let indices = match split {
+        true => {
+            let list = frames
+                .indices(indices)
+                .map_err(|e| named(doc, (m, p), ReadError::Mesh(e)))?;
+            Some(ed.add_indices(&list))
+        }
+        false => None,
+    };
     let Some(prim) = primitive_mut(&mut ed.root, m, p) else {
         return Ok(());
     };

@@ -3,14 +3,16 @@
 //! disagree; missing, non-finite or zero frames fall back to the basis frame and are
 //! counted.
 
+use std::collections::HashMap;
+
 use glam::Vec4;
 
-use super::{Prepared, TangentFrames, TangentMethod, TangentReport, basis};
+use super::{Prepared, Remap, TangentFrames, TangentMethod, TangentReport, basis};
 
 /// A method's frame as the result keeps it: `T` of unit length (renormalised only where
 /// rounding pushed it off, and without underflow where it is tiny: see [`basis::unit`])
 /// and `w` exactly ±1. `None` for a non-finite or zero `T`, which falls back.
-fn cleaned(f: Vec4) -> Option<Vec4> {
+pub(crate) fn cleaned(f: Vec4) -> Option<Vec4> {
     if !f.is_finite() {
         return None;
     }
@@ -24,52 +26,80 @@ fn cleaned(f: Vec4) -> Option<Vec4> {
     Some(Vec4::from((t, if f.w < 0.0 { -1.0 } else { 1.0 })))
 }
 
-/// Builds [`TangentFrames`] from one frame per vertex, for methods that never split:
-/// the index list is the input's, and missing or non-finite frames fall back.
+/// Builds [`TangentFrames`] from one frame per vertex (`frame(v)`), for methods that
+/// never split: the index list is the input's. A vertex without a frame (`None`,
+/// non-finite or zero) gets the basis frame of its normal, and its corners are counted as
+/// fallbacks, or the vertex as unreferenced when no corner names it. Those are counted in
+/// one pass over the index list, made only when some vertex has no frame.
 pub(crate) fn frames_per_vertex(
     method: TangentMethod,
     input: &Prepared<'_>,
-    frames: Vec<Option<Vec4>>,
-    mut report: TangentReport,
+    frame: impl Fn(usize) -> Option<Vec4>,
+    report: TangentReport,
 ) -> TangentFrames {
     let vertex_count = input.positions.len();
-    let mut used = vec![0u32; vertex_count];
-    for &v in input.indices {
-        used[v as usize] += 1;
-    }
-    let tangents = frames
-        .into_iter()
-        .enumerate()
-        .map(|(v, f)| {
-            if used[v] == 0 {
-                report.unreferenced_vertices += 1;
-                return basis::frame_from_normal(input.normals[v]);
-            }
-            match f.and_then(cleaned) {
-                Some(f) => f,
-                None => {
-                    report.fallback_corners += used[v] as usize;
-                    basis::frame_from_normal(input.normals[v])
-                }
-            }
+    let mut missing = false;
+    let tangents: Vec<Vec4> = (0..vertex_count)
+        .map(|v| {
+            frame(v).and_then(cleaned).unwrap_or_else(|| {
+                missing = true;
+                // A NaN marks the vertex for `fill_missing`.
+                Vec4::NAN
+            })
         })
-        .collect::<Vec<_>>();
-    report.position_scale_exponent = input.position_scale_exponent;
-    TangentFrames {
-        method,
-        tangents,
-        source_vertex: (0..vertex_count as u32).collect(),
-        indices: input.indices.to_vec(),
-        vertex_count,
-        split_vertices: 0,
-        report,
+        .collect();
+    from_vertex_frames(method, input, tangents, missing, report)
+}
+
+/// [`frames_per_vertex`] from the cleaned frames, NaN where a vertex has none (`missing`
+/// says whether any has none).
+pub(crate) fn from_vertex_frames(
+    method: TangentMethod,
+    input: &Prepared<'_>,
+    mut tangents: Vec<Vec4>,
+    missing: bool,
+    mut report: TangentReport,
+) -> TangentFrames {
+    if missing {
+        fill_missing(input, &mut tangents, &mut report);
+    }
+    finish(method, input, tangents, Splitter::default(), report)
+}
+
+/// Gives every original vertex still marked NaN in `tangents` the basis frame of its
+/// normal, counting its corners as fallbacks, or the vertex as unreferenced when no corner
+/// names it: one pass over the index list, with no table of its own. While it counts, a
+/// marked vertex's `y` holds its corner count as integer bits (`x` stays NaN, the mark).
+pub(crate) fn fill_missing(
+    input: &Prepared<'_>,
+    tangents: &mut [Vec4],
+    report: &mut TangentReport,
+) {
+    let tangents = &mut tangents[..input.positions.len()];
+    for t in tangents.iter_mut().filter(|t| t.is_nan()) {
+        *t = Vec4::new(f32::NAN, f32::from_bits(0), 0.0, 0.0);
+    }
+    for &v in input.indices {
+        let t = &mut tangents[v as usize];
+        if t.x.is_nan() {
+            t.y = f32::from_bits(t.y.to_bits().saturating_add(1));
+        }
+    }
+    for (v, t) in tangents.iter_mut().enumerate() {
+        if t.x.is_nan() {
+            match t.y.to_bits() {
+                0 => report.unreferenced_vertices += 1,
+                u => report.fallback_corners += u as usize,
+            }
+            *t = basis::frame_from_normal(input.normals[v]);
+        }
     }
 }
 
 /// A corner's frame as the result keeps it: the method's frame [`cleaned`], or the basis
 /// frame of the vertex normal `n` (counted in the report) where there is none.
 #[inline]
-fn corner_frame(frame: Option<Vec4>, n: glam::Vec3, report: &mut TangentReport) -> Vec4 {
+pub(crate) fn corner_frame(frame: Option<Vec4>, n: glam::Vec3, report: &mut TangentReport) -> Vec4 {
     match frame.and_then(cleaned) {
         Some(f) => f,
         None => {
@@ -95,9 +125,85 @@ pub(crate) fn corners_from(
         .collect()
 }
 
+/// The copies a split makes: each vertex keeps its first corner's frame (in
+/// `tangents[v]`, a NaN until a corner names it); a corner whose frame differs from every
+/// variant made so far gets a new copy, and only the corners on copies are listed in the
+/// remap.
+#[derive(Default)]
+pub(crate) struct Splitter {
+    /// The original vertex of each copy.
+    pub copy_of: Vec<u32>,
+    /// The corners on copies, ascending when corners are placed in order.
+    pub remapped: Vec<Remap>,
+    /// How many original vertices have a copy.
+    pub split_vertices: usize,
+    /// The first copy of each split vertex, and each copy's next (`UNSET` ends the
+    /// chain), so a vertex's variants are found without a per-vertex table.
+    first_copy: HashMap<u32, u32>,
+    next_copy: Vec<u32>,
+}
+
+impl Splitter {
+    const UNSET: u32 = u32::MAX;
+
+    /// Places corner `c` of vertex `v` with `frame` (cleaned), `tangents` holding the
+    /// `vertex_count` original vertices and then the copies.
+    pub fn place(
+        &mut self,
+        tangents: &mut Vec<Vec4>,
+        vertex_count: usize,
+        c: usize,
+        v: u32,
+        frame: Vec4,
+    ) {
+        let same =
+            |a: Vec4, b: Vec4| a.to_array().map(f32::to_bits) == b.to_array().map(f32::to_bits);
+        let own = &mut tangents[v as usize];
+        if own.x.is_nan() {
+            *own = frame;
+            return;
+        }
+        if same(*own, frame) {
+            return;
+        }
+        let new = (vertex_count + self.copy_of.len()) as u32;
+        let out = match self.first_copy.get(&v) {
+            None => {
+                self.split_vertices += 1;
+                self.first_copy.insert(v, new);
+                new
+            }
+            Some(&first) => {
+                let mut at = first;
+                loop {
+                    if same(tangents[at as usize], frame) {
+                        break at;
+                    }
+                    let k = at as usize - vertex_count;
+                    if self.next_copy[k] == Self::UNSET {
+                        self.next_copy[k] = new;
+                        break new;
+                    }
+                    at = self.next_copy[k];
+                }
+            }
+        };
+        if out == new {
+            tangents.push(frame);
+            self.copy_of.push(v);
+            self.next_copy.push(Self::UNSET);
+        }
+        self.remapped.push(Remap {
+            corner: c as u32,
+            vertex: out,
+        });
+    }
+}
+
 /// Builds [`TangentFrames`] from one frame per corner (`frame_of(c)` for corner `c`, `None`
-/// where the method has none), splitting vertices whose corners disagree (bitwise) and
-/// replacing any missing, non-finite or zero frame by the basis fallback.
+/// where the method has none), splitting vertices whose corners disagree (bitwise, see
+/// [`Splitter`]) and replacing any missing, non-finite or zero frame by the basis
+/// fallback.
 pub(crate) fn frames_from(
     method: TangentMethod,
     input: &Prepared<'_>,
@@ -105,63 +211,39 @@ pub(crate) fn frames_from(
     mut report: TangentReport,
 ) -> TangentFrames {
     let vertex_count = input.positions.len();
-    const UNSET: u32 = u32::MAX;
-    let mut tangents = vec![Vec4::ZERO; vertex_count];
-    let mut assigned = vec![false; vertex_count];
-    let mut source_vertex: Vec<u32> = (0..vertex_count as u32).collect();
-    // Chain of copies per output vertex, so each original vertex's variants are found fast.
-    let mut next_copy = vec![UNSET; vertex_count];
-    let mut indices = Vec::with_capacity(input.indices.len());
-    let mut split_vertices = 0;
-    let same = |a: Vec4, b: Vec4| a.to_array().map(f32::to_bits) == b.to_array().map(f32::to_bits);
-
+    // A NaN marks a vertex no corner has named yet: no cleaned frame is NaN.
+    let mut tangents = vec![Vec4::NAN; vertex_count];
+    let mut split = Splitter::default();
     for (c, &v) in input.indices.iter().enumerate() {
-        let v = v as usize;
-        let frame = corner_frame(frame_of(c), input.normals[v], &mut report);
-        if !assigned[v] {
-            assigned[v] = true;
-            tangents[v] = frame;
-            indices.push(v as u32);
-            continue;
-        }
-        if same(tangents[v], frame) {
-            indices.push(v as u32);
-            continue;
-        }
-        let mut at = v;
-        let out = loop {
-            if next_copy[at] == UNSET {
-                if at == v {
-                    split_vertices += 1;
-                }
-                let new = tangents.len();
-                tangents.push(frame);
-                source_vertex.push(v as u32);
-                next_copy.push(UNSET);
-                next_copy[at] = new as u32;
-                break new;
-            }
-            at = next_copy[at] as usize;
-            if same(tangents[at], frame) {
-                break at;
-            }
-        };
-        indices.push(out as u32);
+        let frame = corner_frame(frame_of(c), input.normals[v as usize], &mut report);
+        split.place(&mut tangents, vertex_count, c, v, frame);
     }
-    for v in 0..vertex_count {
-        if !assigned[v] {
+    for (v, t) in tangents[..vertex_count].iter_mut().enumerate() {
+        if t.x.is_nan() {
             report.unreferenced_vertices += 1;
-            tangents[v] = basis::frame_from_normal(input.normals[v]);
+            *t = basis::frame_from_normal(input.normals[v]);
         }
     }
+    finish(method, input, tangents, split, report)
+}
+
+/// The result, from the frames and the split that made them.
+pub(crate) fn finish(
+    method: TangentMethod,
+    input: &Prepared<'_>,
+    tangents: Vec<Vec4>,
+    split: Splitter,
+    mut report: TangentReport,
+) -> TangentFrames {
     report.position_scale_exponent = input.position_scale_exponent;
     TangentFrames {
         method,
         tangents,
-        source_vertex,
-        indices,
-        vertex_count,
-        split_vertices,
+        copy_of: split.copy_of,
+        remapped: split.remapped,
+        corner_count: input.indices.len(),
+        vertex_count: input.positions.len(),
+        split_vertices: split.split_vertices,
         report,
     }
 }

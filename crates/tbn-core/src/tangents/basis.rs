@@ -45,17 +45,17 @@ pub fn frame_from_normal(normal: Vec3) -> Vec4 {
 }
 
 /// Runs the method: every vertex gets the frame of its own normal; no UVs are read and
-/// no vertex is split.
+/// no vertex is split. A vertex no corner names gets the same frame and is counted as
+/// unreferenced.
 pub(crate) fn generate(input: &Prepared<'_>) -> TangentFrames {
-    let frames = input
-        .normals
-        .iter()
-        .map(|&n| Some(frame_from_normal(n)))
-        .collect();
+    let mut used = vec![false; input.normals.len()];
+    for &v in input.indices {
+        used[v as usize] = true;
+    }
     super::frames_per_vertex(
         TangentMethod::Basis,
         input,
-        frames,
+        |v| used[v].then(|| frame_from_normal(input.normals[v])),
         TangentReport::default(),
     )
 }

@@ -14,9 +14,13 @@
 //! are reported; their corners borrow the vertex's frame, or fall back to
 //! [`super::basis::frame_from_normal`] when the vertex has none.
 
+use std::collections::HashMap;
+
 use glam::{DVec3, Vec3, Vec4};
 
-use super::face_derivatives::solve;
+use super::assemble::{Splitter, cleaned, corner_frame, fill_missing, finish};
+use super::face_derivatives::{FaceDerivatives, solve};
+use super::lanes;
 use super::vector::{Real, Vector, uv};
 use super::{FaceWeighting, Precision, Prepared, TangentFrames, TangentMethod, TangentReport};
 
@@ -26,32 +30,119 @@ pub(crate) fn generate(
     precision: Precision,
 ) -> TangentFrames {
     match precision {
-        Precision::F32 => run::<Vec3>(input, weighting),
-        Precision::F64 => run::<DVec3>(input, weighting),
+        Precision::F32 => run::<Vec3>(input, weighting, |dense, tag| {
+            // Eight vertices at a time: the bits of `slot_frame`, faster.
+            let normals = input.normals;
+            let batch = |base: usize| {
+                let n = lanes::gather(normals, base);
+                let st = lanes::gather_by(|l| dense[base + l].t);
+                let sb = lanes::gather_by(|l| dense[base + l].b);
+                let t = lanes::normalize_or_zero(&lanes::reject(&st, &n));
+                let d = lanes::dot(&lanes::cross(&n, &t), &sb);
+                (t, d.map(|d| if d < 0.0 { -1.0 } else { 1.0 }))
+            };
+            lanes::per_vertex(dense.len(), batch, |v| {
+                (tag[v] != 0).then(|| slot_frame(&dense[v], normals[v]))?
+            })
+        }),
+        Precision::F64 => run::<DVec3>(input, weighting, |dense, tag| {
+            let mut missing = false;
+            let tangents = (0..dense.len())
+                .map(|v| {
+                    let f = (tag[v] != 0).then(|| slot_frame(&dense[v], input.normals[v]));
+                    f.flatten().and_then(cleaned).unwrap_or_else(|| {
+                        missing = true;
+                        Vec4::NAN
+                    })
+                })
+                .collect();
+            (tangents, missing)
+        }),
     }
 }
 
-/// Accumulated T and B for one (vertex, orientation) slot.
+/// Accumulated T and B for one (vertex, orientation).
 #[derive(Clone, Copy)]
 struct Slot<V> {
     t: V,
     b: V,
-    used: bool,
 }
 
-fn run<V: Vector>(input: &Prepared<'_>, weighting: FaceWeighting) -> TangentFrames {
+/// A vertex's orientations, one byte each: 0 while no face with a UV derivative touched
+/// it, else `1 + side` of the first such face (whose sums the dense slot holds), plus
+/// [`OTHER`] once a face of the other side touched it too (whose sums are in the overflow
+/// map: mirror seams are rare, so most vertices need one slot).
+const OTHER: u8 = 4;
+
+/// Triangle `f`'s positions and its derivatives, or `None` for a non-finite triangle or
+/// one whose UVs span no area.
+#[inline]
+fn face<V: Vector>(input: &Prepared<'_>, f: usize) -> Option<([V; 3], FaceDerivatives<V>)> {
+    if !input.triangle_is_finite(f) {
+        return None;
+    }
+    let i = &input.indices[3 * f..3 * f + 3];
+    let p = [0, 1, 2].map(|k| V::from_vec3(input.positions[i[k] as usize]));
+    solve(p, [0, 1, 2].map(|k| uv::<V>(input.uv(i[k] as usize)))).map(|d| (p, d))
+}
+
+/// Orientation side of a face: 0 where the UV mapping keeps it, 1 where it is mirrored.
+#[inline]
+fn side<V: Vector>(d: &FaceDerivatives<V>) -> usize {
+    usize::from(d.det < V::S::ZERO)
+}
+
+/// The weights of corners 0, 1, 2 of a face at `p`, whose doubled area is `area2`.
+/// Angle weighting normalises each edge once: the edges leaving corners 1 and 2 are the
+/// negated edges from corner 0, and negation is exact, so the angles are those of
+/// normalising both edges at every corner.
+#[inline]
+fn weights<V: Vector>(weighting: FaceWeighting, p: [V; 3], area2: V::S) -> [V::S; 3] {
+    match weighting {
+        FaceWeighting::Uniform => [V::S::ONE; 3],
+        FaceWeighting::Area => [area2; 3],
+        FaceWeighting::Angle => {
+            let e01 = (p[1] - p[0]).normalize_or_zero();
+            let e02 = (p[2] - p[0]).normalize_or_zero();
+            let e12 = (p[2] - p[1]).normalize_or_zero();
+            [
+                e01.dot(e02).acos_clamped(),
+                (-e12.dot(e01)).acos_clamped(),
+                e02.dot(e12).acos_clamped(),
+            ]
+        }
+    }
+}
+
+/// The frame of one slot at a vertex of normal `n`: Gram-Schmidt, and the handedness
+/// from the accumulated B, `w = sign((N × T')·B)`.
+fn slot_frame<V: Vector>(slot: &Slot<V>, n: Vec3) -> Option<Vec4> {
+    let normal = V::from_vec3(n);
+    let t = (slot.t - normal * normal.dot(slot.t)).normalize_or_zero();
+    let w = if normal.cross(t).dot(slot.b) < V::S::ZERO {
+        -1.0
+    } else {
+        1.0
+    };
+    let t = t.to_vec3();
+    (t.length_squared() > 0.0).then(|| Vec4::from((t, w)))
+}
+
+/// The method, with `per_vertex(dense, tag)` giving every vertex its dense slot's frame,
+/// cleaned, or NaN (and `true`) where there is none.
+fn run<V: Vector>(
+    input: &Prepared<'_>,
+    weighting: FaceWeighting,
+    per_vertex: impl FnOnce(&[Slot<V>], &[u8]) -> (Vec<Vec4>, bool),
+) -> TangentFrames {
     let n = input.positions.len();
-    let zero = V::S::ZERO;
-    // slots[2v] for orientation-preserving faces, slots[2v + 1] for mirrored ones.
-    let mut slots = vec![
-        Slot {
-            t: V::ZERO,
-            b: V::ZERO,
-            used: false
-        };
-        2 * n
-    ];
-    let mut face_side = vec![None::<usize>; input.indices.len() / 3];
+    let zero = Slot {
+        t: V::ZERO,
+        b: V::ZERO,
+    };
+    let mut dense = vec![zero; n];
+    let mut tag = vec![0u8; n];
+    let mut other: HashMap<u32, Slot<V>> = HashMap::new();
     let mut report = TangentReport::default();
     for (f, tri) in input.indices.chunks_exact(3).enumerate() {
         if !input.triangle_is_finite(f) {
@@ -61,57 +152,125 @@ fn run<V: Vector>(input: &Prepared<'_>, weighting: FaceWeighting) -> TangentFram
         let i = [tri[0] as usize, tri[1] as usize, tri[2] as usize];
         let p = i.map(|i| V::from_vec3(input.positions[i]));
         let area2 = (p[1] - p[0]).cross(p[2] - p[0]).length();
-        if area2 == zero {
+        if area2 == V::S::ZERO {
             report.degenerate_triangles.push(f as u32);
         }
-        let Some(d) = solve(p, i.map(|i| uv::<V>(input.uvs[i]))) else {
+        let Some(d) = solve(p, i.map(|i| uv::<V>(input.uv(i)))) else {
             report.zero_uv_area_triangles.push(f as u32);
             continue;
         };
-        let side = usize::from(d.det < zero);
-        face_side[f] = Some(side);
+        let s = 1 + side(&d) as u8;
         let t = d.dp_du.normalize_or_zero();
         let b = d.dp_dv.normalize_or_zero();
-        for k in 0..3 {
-            let w = match weighting {
-                FaceWeighting::Uniform => V::S::ONE,
-                FaceWeighting::Area => area2,
-                FaceWeighting::Angle => {
-                    let a = (p[(k + 1) % 3] - p[k]).normalize_or_zero();
-                    let c = (p[(k + 2) % 3] - p[k]).normalize_or_zero();
-                    a.dot(c).acos_clamped()
-                }
+        for (k, w) in weights(weighting, p, area2).into_iter().enumerate() {
+            let v = i[k];
+            if tag[v] == 0 {
+                tag[v] = s;
+            }
+            let slot = if tag[v] & 3 == s {
+                &mut dense[v]
+            } else {
+                tag[v] |= OTHER;
+                other.entry(v as u32).or_insert(zero)
             };
-            let slot = &mut slots[2 * i[k] + side];
             slot.t += t * w;
             slot.b += b * w;
-            slot.used = true;
         }
     }
-    let frame = |s: usize| -> Option<Vec4> {
-        let slot = slots[s];
-        if !slot.used {
-            return None;
+    // Vertices of one orientation: every corner has the dense slot's frame (a face without
+    // a UV derivative borrows it), so no corner is split.
+    let (mut tangents, missing) = per_vertex(&dense, &tag);
+    let mut split = Splitter::default();
+    if !other.is_empty() {
+        for &v in other.keys() {
+            // Placed corner by corner below.
+            tangents[v as usize] = Vec4::NAN;
         }
-        let normal = V::from_vec3(input.normals[s / 2]);
-        let t = (slot.t - normal * normal.dot(slot.t)).normalize_or_zero();
-        // Handedness from the accumulated B: w = sign((N × T')·B).
-        let w = if normal.cross(t).dot(slot.b) < zero {
-            -1.0
-        } else {
-            1.0
+        // Vertices of both orientations, corner by corner: the frame of the corner's face
+        // side; a face without a UV derivative borrows side 0's frame, else side 1's.
+        let frame_of = |v: usize, s: usize| -> Option<Vec4> {
+            let slot = if usize::from(tag[v] & 3) == 1 + s {
+                Some(&dense[v])
+            } else {
+                other.get(&(v as u32))
+            };
+            slot_frame(slot?, input.normals[v])
         };
-        let t = t.to_vec3();
-        (t.length_squared() > 0.0).then(|| Vec4::from((t, w)))
-    };
-    let frames: Vec<Option<Vec4>> = (0..2 * n).map(frame).collect();
-    let frame_of = |c: usize| {
-        let v = input.indices[c] as usize;
-        match face_side[c / 3] {
-            Some(side) => frames[2 * v + side],
-            // A face without a UV derivative borrows whichever frame its vertex has.
-            None => frames[2 * v].or(frames[2 * v + 1]),
+        for (c, &v) in input.indices.iter().enumerate() {
+            if tag[v as usize] & OTHER == 0 {
+                continue;
+            }
+            let vu = v as usize;
+            let frame = match face::<V>(input, c / 3) {
+                Some((_, d)) => frame_of(vu, side(&d)),
+                None => frame_of(vu, 0).or_else(|| frame_of(vu, 1)),
+            };
+            let frame = corner_frame(frame, input.normals[vu], &mut report);
+            split.place(&mut tangents, n, c, v, frame);
         }
-    };
-    super::frames_from(TangentMethod::Lengyel(weighting), input, frame_of, report)
+    }
+    if missing {
+        // Only vertices of one orientation (or none) are still NaN here: the loop above
+        // placed a frame at every vertex of both.
+        fill_missing(input, &mut tangents, &mut report);
+    }
+    finish(
+        TangentMethod::Lengyel(weighting),
+        input,
+        tangents,
+        split,
+        report,
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::Vec4;
+
+    use super::super::lanes::testing::awkward_mesh;
+    use super::super::{FaceWeighting, Prepared, TangentMethod};
+    use super::{run, slot_frame};
+    use crate::mesh::{MeshView, UvConvention};
+
+    /// The f32 frames computed eight vertices at a time are the scalar code's, bit for bit,
+    /// with the same split and report, on meshes where every kind of lane occurs (random
+    /// UVs wind both ways, so most vertices have both orientations' slots).
+    #[test]
+    fn batched_frames_equal_the_scalar_frames() {
+        for seed in 0..40 {
+            let (p, n, uv, idx) = awkward_mesh(seed, 8 * (seed as usize % 7) + 3 + seed as usize);
+            let view = MeshView {
+                positions: &p,
+                normals: &n,
+                uvs: &uv,
+                indices: &idx,
+                uv_convention: UvConvention::BottomLeft,
+            };
+            let method = TangentMethod::Lengyel(FaceWeighting::Angle);
+            let input = Prepared::new(view, method, true).expect("valid");
+            let batched = super::generate(&input, FaceWeighting::Angle, super::Precision::F32);
+            let scalar = run::<glam::Vec3>(&input, FaceWeighting::Angle, |dense, tag| {
+                let mut missing = false;
+                let t = (0..dense.len())
+                    .map(|v| {
+                        let f = (tag[v] != 0).then(|| slot_frame(&dense[v], n[v])).flatten();
+                        f.and_then(super::cleaned).unwrap_or_else(|| {
+                            missing = true;
+                            Vec4::NAN
+                        })
+                    })
+                    .collect();
+                (t, missing)
+            });
+            let bits = |f: &super::TangentFrames| -> Vec<[u32; 4]> {
+                f.tangents
+                    .iter()
+                    .map(|t| t.to_array().map(f32::to_bits))
+                    .collect()
+            };
+            assert_eq!(bits(&batched), bits(&scalar), "seed {seed}");
+            assert_eq!(batched.remapped, scalar.remapped, "seed {seed}");
+            assert_eq!(batched.report, scalar.report, "seed {seed}");
+        }
+    }
 }

@@ -1,8 +1,8 @@
 //! Tangent methods: one file each, one [`TangentMethod`] enum, one result type.
 //!
 //! Every method returns [`TangentFrames`]: a `Vec4` frame per output vertex in glTF's
-//! convention (bitangent = cross(N, T.xyz) * w, w = ±1), the index list that refers to
-//! them, the vertices that had to be split because their corners disagree, and a
+//! convention (bitangent = cross(N, T.xyz) * w, w = ±1), a sparse remap of the corners that
+//! use a copy of their vertex (the vertices split because their corners disagree), and a
 //! [`TangentReport`] of the triangles that needed special handling.
 //!
 //! Guarantees shared by every method: no panic on any input that passes
@@ -14,6 +14,8 @@
 mod assemble;
 pub mod basis;
 pub mod face_derivatives;
+mod frames;
+mod lanes;
 pub mod lengyel;
 pub mod mikktspace;
 #[cfg(feature = "reference")]
@@ -24,8 +26,9 @@ mod vector;
 use glam::{Vec2, Vec3, Vec4};
 
 pub(crate) use assemble::{corners_from, frames_from, frames_per_vertex};
+pub use frames::{Remap, TangentFrames, UNIT_TOLERANCE};
 
-use crate::error::{MeshError, TangentError};
+use crate::error::TangentError;
 use crate::mesh::{MeshView, Primitive};
 
 /// How Lengyel's method weights each face's contribution at a vertex.
@@ -225,136 +228,51 @@ pub struct TangentReport {
     pub position_scale_exponent: i32,
 }
 
-/// The result of every tangent method.
-#[derive(Clone, Debug, PartialEq)]
-pub struct TangentFrames {
-    /// The method that produced the frames.
-    pub method: TangentMethod,
-    /// One frame per output vertex, glTF convention. The first `vertex_count` entries
-    /// belong to the original vertices (each gets its first corner's frame); the rest are
-    /// copies made where a vertex's corners disagree.
-    pub tangents: Vec<Vec4>,
-    /// For every output vertex, the original vertex it copies.
-    pub source_vertex: Vec<u32>,
-    /// The triangle list over the output vertices (same length as the input's).
-    pub indices: Vec<u32>,
-    /// Number of original vertices.
-    pub vertex_count: usize,
-    /// How many original vertices needed at least one copy.
-    pub split_vertices: usize,
-    /// What the method had to work around.
-    pub report: TangentReport,
-}
-
-/// How far `|T.xyz|` may be from 1 in [`TangentFrames::check_guarantees`] (f32 rounding
-/// of a normalisation).
-pub const UNIT_TOLERANCE: f32 = 1e-5;
-
-impl TangentFrames {
-    /// Checks the guarantees the module documents for frames made from `input`: as many
-    /// corners as the input, every corner referring to a copy of its own vertex, every
-    /// frame finite with `|T.xyz| = 1` (within [`UNIT_TOLERANCE`]) and `w ∈ {−1, +1}`.
-    /// Returns the first violation, named. The fuzzers and the property tests use it.
-    pub fn check_guarantees(&self, input: &MeshView<'_>) -> Result<(), String> {
-        if self.indices.len() != input.indices.len() {
-            return Err(format!(
-                "{} corners out for {} in",
-                self.indices.len(),
-                input.indices.len()
-            ));
-        }
-        if self.source_vertex.len() != self.tangents.len()
-            || self.vertex_count > self.tangents.len()
-        {
-            return Err("source_vertex and tangents differ in length".into());
-        }
-        for (c, (&out, &inp)) in self.indices.iter().zip(input.indices).enumerate() {
-            match self.source_vertex.get(out as usize) {
-                Some(&v) if v == inp => {}
-                _ => {
-                    return Err(format!(
-                        "corner {c} refers to output vertex {out}, not a copy of {inp}"
-                    ));
-                }
-            }
-        }
-        for (v, t) in self.tangents.iter().enumerate() {
-            if !t.is_finite() {
-                return Err(format!("vertex {v}: non-finite frame {t}"));
-            }
-            if t.w != 1.0 && t.w != -1.0 {
-                return Err(format!("vertex {v}: w = {} is not ±1", t.w));
-            }
-            let len = t.truncate().length();
-            if (len - 1.0).abs() > UNIT_TOLERANCE {
-                return Err(format!("vertex {v}: |T.xyz| = {len}"));
-            }
-        }
-        Ok(())
-    }
-
-    /// One frame per original vertex: its first corner's frame.
-    #[must_use]
-    pub fn per_original_vertex(&self) -> &[Vec4] {
-        &self.tangents[..self.vertex_count]
-    }
-
-    /// The frame of corner `c` (position `c` in the index list).
-    #[must_use]
-    pub fn corner(&self, c: usize) -> Vec4 {
-        self.tangents[self.indices[c] as usize]
-    }
-
-    /// Number of vertex copies added.
-    #[must_use]
-    pub fn copies(&self) -> usize {
-        self.tangents.len() - self.vertex_count
-    }
-
-    /// `attribute` (one value per original vertex: a position, a UV, a colour) for every
-    /// output vertex, so that it can be drawn with [`TangentFrames::indices`].
-    ///
-    /// # Errors
-    /// [`MeshError::AttributeCount`] when `attribute` has not `vertex_count` values.
-    pub fn expand<T: Copy>(&self, attribute: &[T]) -> Result<Vec<T>, MeshError> {
-        if attribute.len() != self.vertex_count {
-            return Err(MeshError::AttributeCount {
-                attribute: "expanded attribute".into(),
-                count: attribute.len(),
-                expected: self.vertex_count,
-            });
-        }
-        Ok(self
-            .source_vertex
-            .iter()
-            .map(|&v| attribute[v as usize])
-            .collect())
-    }
-}
-
 /// Validated, preconditioned input shared by the methods.
 pub(crate) struct Prepared<'a> {
     pub positions: std::borrow::Cow<'a, [Vec3]>,
     pub normals: &'a [Vec3],
-    /// UVs in the bottom-left ("v up") convention.
-    pub uvs: Vec<Vec2>,
+    /// UVs in the bottom-left ("v up") convention: the caller's own when they are in it
+    /// already, a converted copy otherwise; but the caller's own, in their convention,
+    /// when `flip_v` is set. Read them through [`Prepared::uv`] where that can be.
+    pub uvs: std::borrow::Cow<'a, [Vec2]>,
+    /// `uvs` are top-left ("v down") and [`Prepared::uv`] turns them v up as it reads them
+    /// (seed and Lengyel, which read each UV a few times, so need no converted copy).
+    pub flip_v: bool,
     pub indices: &'a [u32],
     pub position_scale_exponent: i32,
     /// Every position, normal and UV is finite (the common case: no per-triangle test).
     pub all_finite: bool,
 }
 
-/// Positions whose largest magnitude lies in `[2^-16, 2^16]` are used as they are;
-/// others are multiplied by an exact power of two so that it lands in `[0.5, 1)`.
-/// Products of edge vectors then neither underflow (scale 1e-30) nor overflow (1e30),
-/// and because power-of-two scaling is exact, the directions are unchanged wherever
-/// the unscaled computation did not lose range.
-fn rescale_positions(positions: &[Vec3]) -> (std::borrow::Cow<'_, [Vec3]>, i32) {
-    let max = positions
+/// The largest finite magnitude among the components of `positions`, and whether every
+/// component is finite: one pass, so the common all-finite mesh is read once.
+fn position_range(positions: &[Vec3]) -> (f32, bool) {
+    // The common case without branches: a lane-wise maximum, and `abs < ∞` (false for NaN)
+    // for finiteness.
+    let (mut max, mut finite) = (Vec3::ZERO, true);
+    for p in positions {
+        let a = p.abs();
+        finite &= a.cmplt(Vec3::INFINITY).all();
+        max = max.max(a);
+    }
+    if finite {
+        return (max.max_element(), true);
+    }
+    let finite_max = positions
         .iter()
-        .flat_map(|p| p.to_array())
+        .flat_map(|p| p.abs().to_array())
         .filter(|c| c.is_finite())
-        .fold(0.0f32, |m, c| m.max(c.abs()));
+        .fold(0.0f32, f32::max);
+    (finite_max, false)
+}
+
+/// Positions whose largest finite magnitude `max` lies in `[2^-16, 2^16]` are used as
+/// they are; others are multiplied by an exact power of two so that it lands in
+/// `[0.5, 1)`. Products of edge vectors then neither underflow (scale 1e-30) nor overflow
+/// (1e30), and because power-of-two scaling is exact, the directions are unchanged
+/// wherever the unscaled computation did not lose range.
+fn rescale_positions(positions: &[Vec3], max: f32) -> (std::borrow::Cow<'_, [Vec3]>, i32) {
     if max == 0.0 || (2f32.powi(-16)..=2f32.powi(16)).contains(&max) {
         return (std::borrow::Cow::Borrowed(positions), 0);
     }
@@ -372,31 +290,57 @@ impl<'a> Prepared<'a> {
     /// `rescale` brings far-out position scales into range (see `rescale_positions`).
     fn new(mesh: MeshView<'a>, method: TangentMethod, rescale: bool) -> Result<Self, TangentError> {
         mesh.validate()?;
-        let uvs = if method.needs_uvs() {
-            let conv = mesh.uv_convention;
-            mesh.uvs.iter().map(|&uv| conv.to_v_up(uv)).collect()
+        Ok(Self::new_valid(mesh, method, rescale))
+    }
+
+    /// [`Prepared::new`] for a mesh already known to pass [`MeshView::validate`].
+    fn new_valid(mesh: MeshView<'a>, method: TangentMethod, rescale: bool) -> Self {
+        let reads_per_uv = matches!(method, TangentMethod::Seed | TangentMethod::Lengyel(_));
+        let flip_v = reads_per_uv && mesh.uv_convention == crate::mesh::UvConvention::TopLeft;
+        let uvs: std::borrow::Cow<'a, [Vec2]> = if !method.needs_uvs() {
+            std::borrow::Cow::Borrowed(&[])
+        } else if mesh.uv_convention == crate::mesh::UvConvention::BottomLeft || flip_v {
+            // Already v up (`to_v_up` is the identity), or turned as they are read.
+            std::borrow::Cow::Borrowed(mesh.uvs)
         } else {
-            Vec::new()
+            let conv = mesh.uv_convention;
+            std::borrow::Cow::Owned(mesh.uvs.iter().map(|&uv| conv.to_v_up(uv)).collect())
         };
+        let (max, positions_finite) = position_range(mesh.positions);
         let (positions, position_scale_exponent) = if rescale {
-            rescale_positions(mesh.positions)
+            rescale_positions(mesh.positions, max)
         } else {
             (std::borrow::Cow::Borrowed(mesh.positions), 0)
         };
-        let all_finite = positions.iter().all(|p| p.is_finite())
+        let all_finite = positions_finite
             && mesh.normals.iter().all(|n| n.is_finite())
             && uvs.iter().all(|uv: &Vec2| uv.is_finite());
-        Ok(Prepared {
+        Prepared {
             positions,
             normals: mesh.normals,
             uvs,
+            flip_v,
             indices: mesh.indices,
             position_scale_exponent,
             all_finite,
-        })
+        }
+    }
+
+    /// UV `i` in the bottom-left ("v up") convention.
+    #[inline]
+    pub fn uv(&self, i: usize) -> Vec2 {
+        let uv = self.uvs[i];
+        if self.flip_v {
+            // The glTF top-left origin, read v up: the same `to_v_up`, so the same bits as
+            // a converted copy.
+            crate::mesh::UvConvention::TopLeft.to_v_up(uv)
+        } else {
+            uv
+        }
     }
 
     /// True when every attribute of triangle `t` is finite.
+    #[inline]
     pub fn triangle_is_finite(&self, t: usize) -> bool {
         self.all_finite
             || self.indices[3 * t..3 * t + 3].iter().all(|&i| {
@@ -427,7 +371,8 @@ pub fn generate(
             available: primitive.uv_sets.len(),
         });
     }
-    generate_view(
+    // `primitive.validate` covers every check of `MeshView::validate` on its view.
+    generate_valid(
         primitive.view(options.uv_set),
         options.method,
         options.precision,
@@ -446,7 +391,9 @@ pub fn generate(
 /// # let indices = [0, 1, 2];
 /// let mesh = MeshView { positions: &positions, normals: &normals, uvs: &uvs, indices: &indices, uv_convention: UvConvention::TopLeft };
 /// let frames = tbn_core::generate_view(mesh, TangentMethod::MikkTSpace, Precision::F32)?;
-/// let (tangents, indices) = (frames.tangents, frames.indices); // split where corners disagree
+/// // Split where corners disagree: `indices` but at the corners in `frames.remapped`.
+/// let new_indices = frames.indices(&indices)?;
+/// let tangents = frames.tangents;
 /// # assert_eq!(tangents[0], glam::Vec4::new(1.0, 0.0, 0.0, 1.0));
 /// # Ok::<(), tbn_core::TangentError>(())
 /// ```
@@ -468,37 +415,42 @@ pub fn generate_view(
             available: usize::from(!mesh.uvs.is_empty()),
         });
     }
-    match method {
-        TangentMethod::Seed => {
-            let input = Prepared::new(mesh, method, true)?;
-            Ok(seed::generate(&input, precision))
-        }
-        TangentMethod::Lengyel(weighting) => {
-            let input = Prepared::new(mesh, method, true)?;
-            Ok(lengyel::generate(&input, weighting, precision))
-        }
-        TangentMethod::MikkTSpace => {
-            let input = Prepared::new(mesh, method, true)?;
-            Ok(mikktspace::generate(&input))
-        }
-        TangentMethod::MikkTSpaceReference => {
-            #[cfg(feature = "reference")]
-            {
-                // No rescaling: users of the reference want the C implementation's exact bits.
-                let input = Prepared::new(mesh, method, false)?;
-                Ok(mikktspace_reference::generate(&input))
-            }
-            #[cfg(not(feature = "reference"))]
-            Err(TangentError::FeatureDisabled {
-                method: "mikktspace-reference",
-                feature: "reference",
-            })
-        }
-        TangentMethod::Basis => {
-            let input = Prepared::new(mesh, method, false)?;
-            Ok(basis::generate(&input))
-        }
+    mesh.validate()?;
+    generate_valid(mesh, method, precision)
+}
+
+/// [`generate_view`] for a mesh that passes [`MeshView::validate`] and has UVs where the
+/// method needs them.
+fn generate_valid(
+    mesh: MeshView<'_>,
+    method: TangentMethod,
+    precision: Precision,
+) -> Result<TangentFrames, TangentError> {
+    #[cfg(not(feature = "reference"))]
+    if method == TangentMethod::MikkTSpaceReference {
+        return Err(TangentError::FeatureDisabled {
+            method: "mikktspace-reference",
+            feature: "reference",
+        });
     }
+    // Every method but the reference and the basis works on range-safe positions; users
+    // of the reference want the C implementation's exact bits, and the basis reads none.
+    let rescale = !matches!(
+        method,
+        TangentMethod::MikkTSpaceReference | TangentMethod::Basis
+    );
+    let input = Prepared::new_valid(mesh, method, rescale);
+    Ok(match method {
+        TangentMethod::Seed => seed::generate(&input, precision),
+        TangentMethod::Lengyel(weighting) => lengyel::generate(&input, weighting, precision),
+        TangentMethod::MikkTSpace => mikktspace::generate(&input),
+        #[cfg(feature = "reference")]
+        TangentMethod::MikkTSpaceReference => mikktspace_reference::generate(&input),
+        // Refused above without the feature; the basis is the defined stand-in.
+        #[cfg(not(feature = "reference"))]
+        TangentMethod::MikkTSpaceReference => basis::generate(&input),
+        TangentMethod::Basis => basis::generate(&input),
+    })
 }
 
 /// [`TangentMethod::MikkTSpace`]'s frames, one per corner: what [`generate_corners`]

@@ -23,17 +23,49 @@
 use glam::{DVec3, Vec3, Vec4};
 
 use super::face_derivatives::solve;
+use super::lanes;
 use super::vector::{Vector, uv};
 use super::{Precision, Prepared, TangentFrames, TangentMethod, TangentReport};
 
 pub(crate) fn generate(input: &Prepared<'_>, precision: Precision) -> TangentFrames {
     match precision {
-        Precision::F32 => run::<Vec3>(input),
-        Precision::F64 => run::<DVec3>(input),
+        Precision::F32 => {
+            let (t_sum, report) = accumulate::<Vec3>(input);
+            // Steps 3–4 eight vertices at a time: the bits of `frame`, faster.
+            let normals = input.normals;
+            let batch = |base: usize| {
+                let n = lanes::gather(normals, base);
+                let t = lanes::normalize_or_zero(&lanes::gather(&t_sum, base));
+                let t_prime = lanes::normalize_or_zero(&lanes::reject(&t, &n));
+                let b_prime = lanes::cross(&t_prime, &n);
+                let d = lanes::dot(&lanes::cross(&n, &t_prime), &b_prime);
+                let w = d.map(|d| if d < 0.0 { -1.0 } else { 1.0 });
+                (t_prime, w)
+            };
+            let (tangents, missing) =
+                lanes::per_vertex(t_sum.len(), batch, |v| frame(input, &t_sum, v));
+            super::assemble::from_vertex_frames(
+                TangentMethod::Seed,
+                input,
+                tangents,
+                missing,
+                report,
+            )
+        }
+        Precision::F64 => {
+            let (t_sum, report) = accumulate::<DVec3>(input);
+            super::frames_per_vertex(
+                TangentMethod::Seed,
+                input,
+                |v| frame(input, &t_sum, v),
+                report,
+            )
+        }
     }
 }
 
-fn run<V: Vector>(input: &Prepared<'_>) -> TangentFrames {
+/// Steps 1–2: the unweighted sum of the faces' ∂P/∂u at every vertex.
+fn accumulate<V: Vector>(input: &Prepared<'_>) -> (Vec<V>, TangentReport) {
     let n = input.positions.len();
     let mut t_sum = vec![V::ZERO; n];
     let mut report = TangentReport::default();
@@ -49,7 +81,7 @@ fn run<V: Vector>(input: &Prepared<'_>) -> TangentFrames {
         if c.dot(c) == V::ZERO.dot(V::ZERO) {
             report.degenerate_triangles.push(f as u32);
         }
-        let Some(d) = solve(p, i.map(|i| uv::<V>(input.uvs[i]))) else {
+        let Some(d) = solve(p, i.map(|i| uv::<V>(input.uv(i)))) else {
             report.zero_uv_area_triangles.push(f as u32);
             continue;
         };
@@ -59,21 +91,68 @@ fn run<V: Vector>(input: &Prepared<'_>) -> TangentFrames {
             t_sum[v] += d.dp_du;
         }
     }
-    let frames: Vec<Option<Vec4>> = (0..n)
-        .map(|v| {
-            let normal = V::from_vec3(input.normals[v]);
-            let t = t_sum[v].normalize_or_zero();
-            let t_prime = (t - normal * normal.dot(t)).normalize_or_zero();
-            // B' = T' × N = −cross(N, T'): in glTF's convention that is w = −1, always.
-            let b_prime = t_prime.cross(normal);
-            let w = if normal.cross(t_prime).dot(b_prime) < V::ZERO.dot(V::ZERO) {
-                -1.0
-            } else {
-                1.0
+    (t_sum, report)
+}
+
+/// Steps 3–4 at vertex `v`: T normalised, Gram-Schmidt, `B' = T' × N`.
+fn frame<V: Vector>(input: &Prepared<'_>, t_sum: &[V], v: usize) -> Option<Vec4> {
+    let normal = V::from_vec3(input.normals[v]);
+    let t = t_sum[v].normalize_or_zero();
+    let t_prime = (t - normal * normal.dot(t)).normalize_or_zero();
+    // B' = T' × N = −cross(N, T'): in glTF's convention that is w = −1, always.
+    let b_prime = t_prime.cross(normal);
+    let w = if normal.cross(t_prime).dot(b_prime) < V::ZERO.dot(V::ZERO) {
+        -1.0
+    } else {
+        1.0
+    };
+    let t = t_prime.to_vec3();
+    (t.length_squared() > 0.0).then(|| Vec4::from((t, w)))
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::Vec3;
+
+    use super::super::lanes::testing::awkward_mesh;
+    use super::super::{Precision, Prepared, TangentMethod};
+    use super::{accumulate, frame, generate};
+    use crate::mesh::{MeshView, UvConvention};
+
+    /// The f32 frames computed eight vertices at a time are the scalar code's, bit for bit,
+    /// and so is the report, on meshes where every kind of lane occurs.
+    #[test]
+    fn batched_frames_equal_the_scalar_frames() {
+        for seed in 0..40 {
+            let (p, n, uv, idx) = awkward_mesh(seed, 8 * (seed as usize % 7) + 3 + seed as usize);
+            let view = MeshView {
+                positions: &p,
+                normals: &n,
+                uvs: &uv,
+                indices: &idx,
+                uv_convention: UvConvention::TopLeft,
             };
-            let t = t_prime.to_vec3();
-            (t.length_squared() > 0.0).then(|| Vec4::from((t, w)))
-        })
-        .collect();
-    super::frames_per_vertex(TangentMethod::Seed, input, frames, report)
+            let input = Prepared::new(view, TangentMethod::Seed, true).expect("valid");
+            let batched = generate(&input, Precision::F32);
+            let (t_sum, report) = accumulate::<Vec3>(&input);
+            let scalar = super::super::frames_per_vertex(
+                TangentMethod::Seed,
+                &input,
+                |v| frame(&input, &t_sum, v),
+                report,
+            );
+            let bits = |f: &super::TangentFrames| -> Vec<[u32; 4]> {
+                f.tangents
+                    .iter()
+                    .map(|t| t.to_array().map(f32::to_bits))
+                    .collect()
+            };
+            assert_eq!(bits(&batched), bits(&scalar), "seed {seed}");
+            assert_eq!(batched.report, scalar.report, "seed {seed}");
+            assert!(
+                scalar.report.fallback_corners > 0 || p.len() < 10,
+                "seed {seed}: no fallback"
+            );
+        }
+    }
 }

@@ -65,26 +65,30 @@ pub struct Agreement {
     pub worst_corner: usize,
 }
 
-pub fn compare(a: &TangentFrames, b: &TangentFrames) -> Agreement {
-    compare_where(a, b, |_| true)
+/// [`compare_where`] over every corner.
+pub fn compare(indices: &[u32], a: &TangentFrames, b: &TangentFrames) -> Agreement {
+    compare_where(indices, a, b, |_| true)
 }
 
 /// [`compare`] over the corners whose original vertex passes `keep`.
+/// `indices` is the index list both were made from.
 pub fn compare_where(
+    indices: &[u32],
     a: &TangentFrames,
     b: &TangentFrames,
     keep: impl Fn(usize) -> bool,
 ) -> Agreement {
-    assert_eq!(a.indices.len(), b.indices.len());
+    assert_eq!(a.corner_count, indices.len());
+    assert_eq!(b.corner_count, indices.len());
     let mut r = Agreement {
-        corners: a.indices.len(),
+        corners: indices.len(),
         ..Default::default()
     };
-    for c in 0..a.indices.len() {
-        if !keep(a.source_vertex[a.indices[c] as usize] as usize) {
+    for c in 0..indices.len() {
+        if !keep(indices[c] as usize) {
             continue;
         }
-        let (x, y) = (a.corner(c), b.corner(c));
+        let (x, y) = (a.corner(indices, c), b.corner(indices, c));
         if x.w != y.w {
             r.w_mismatches += 1;
         }

@@ -92,10 +92,14 @@ pub(crate) fn compare(
         let Ok(bf) = frames.frames(key(b), prim) else {
             continue;
         };
-        let stats = AngleStats::per_corner(a_frames.len(), |c| a_frames[c], |c| bf.corner(c));
+        let stats = AngleStats::per_corner(
+            a_frames.len(),
+            |c| a_frames[c],
+            |c| bf.corner(&prim.indices, c),
+        );
         let mut histogram = [0usize; 6];
         for (c, &t) in a_frames.iter().enumerate() {
-            let deg = frame_angle_deg(t, bf.corner(c));
+            let deg = frame_angle_deg(t, bf.corner(&prim.indices, c));
             let k = BINS
                 .iter()
                 .position(|&edge| deg < edge)

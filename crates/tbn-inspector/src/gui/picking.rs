@@ -219,7 +219,7 @@ fn frame_lines(
         .iter()
         .enumerate()
         .filter(|&(_, &i)| i as usize == v)
-        .map(|(c, _)| f.corner(c))
+        .map(|(c, _)| f.corner(&prim.indices, c))
         .collect();
     let Some(&t) = f.per_original_vertex().get(v) else {
         return;

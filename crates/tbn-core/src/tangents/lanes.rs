@@ -1,0 +1,181 @@
+//! Per-vertex passes eight vertices at a time, component-major (`v[axis][lane]`), so that
+//! each operation runs over contiguous lanes and the compiler vectorises it: the f32
+//! Gram-Schmidt of the seed and of Lengyel's method.
+//!
+//! Every helper does, lane by lane, exactly the operations of its glam counterpart in the
+//! same order (`dot` is `(x·x + y·y) + z·z`, `normalize_or_zero` divides 1 by the length and
+//! multiplies), and vector square roots and divisions round as the scalar ones do, so a
+//! lane's bits are those of the scalar code. A lane whose frame needs more than the common
+//! path (no frame, or one [`super::assemble::cleaned`] would renormalise) is handed to the
+//! scalar code.
+
+use glam::{Vec3, Vec4};
+
+use super::assemble::cleaned;
+
+/// Vertices per batch.
+pub(crate) const LANES: usize = 8;
+
+/// Three components of [`LANES`] vectors.
+pub(crate) type Lane3 = [[f32; LANES]; 3];
+
+/// `src[base..base + LANES]`, component-major.
+#[inline(always)]
+pub(crate) fn gather(src: &[Vec3], base: usize) -> Lane3 {
+    let mut out = [[0.0; LANES]; 3];
+    for (l, v) in src[base..base + LANES].iter().enumerate() {
+        out[0][l] = v.x;
+        out[1][l] = v.y;
+        out[2][l] = v.z;
+    }
+    out
+}
+
+/// `f(l)` for every lane `l`, component-major.
+#[inline(always)]
+pub(crate) fn gather_by(f: impl Fn(usize) -> Vec3) -> Lane3 {
+    let mut out = [[0.0; LANES]; 3];
+    for (l, v) in (0..LANES).map(f).enumerate() {
+        out[0][l] = v.x;
+        out[1][l] = v.y;
+        out[2][l] = v.z;
+    }
+    out
+}
+
+/// `a · b` per lane, as [`Vec3::dot`].
+#[inline(always)]
+pub(crate) fn dot(a: &Lane3, b: &Lane3) -> [f32; LANES] {
+    let mut d = [0.0; LANES];
+    for l in 0..LANES {
+        d[l] = a[0][l] * b[0][l] + a[1][l] * b[1][l] + a[2][l] * b[2][l];
+    }
+    d
+}
+
+/// `a × b` per lane, as [`Vec3::cross`].
+#[inline(always)]
+pub(crate) fn cross(a: &Lane3, b: &Lane3) -> Lane3 {
+    let mut c = [[0.0; LANES]; 3];
+    for l in 0..LANES {
+        c[0][l] = a[1][l] * b[2][l] - b[1][l] * a[2][l];
+        c[1][l] = a[2][l] * b[0][l] - b[2][l] * a[0][l];
+        c[2][l] = a[0][l] * b[1][l] - b[0][l] * a[1][l];
+    }
+    c
+}
+
+/// [`Vec3::normalize_or_zero`] per lane.
+#[inline(always)]
+pub(crate) fn normalize_or_zero(v: &Lane3) -> Lane3 {
+    let d = dot(v, v);
+    let mut out = [[0.0; LANES]; 3];
+    for l in 0..LANES {
+        let rcp = 1.0 / d[l].sqrt();
+        let keep = rcp.is_finite() && rcp > 0.0;
+        for axis in 0..3 {
+            out[axis][l] = if keep { v[axis][l] * rcp } else { 0.0 };
+        }
+    }
+    out
+}
+
+/// `t − n·(n·t)` per lane: `t` with its component along the unit `n` removed.
+#[inline(always)]
+pub(crate) fn reject(t: &Lane3, n: &Lane3) -> Lane3 {
+    let d = dot(n, t);
+    let mut out = [[0.0; LANES]; 3];
+    for axis in 0..3 {
+        for l in 0..LANES {
+            out[axis][l] = t[axis][l] - n[axis][l] * d[l];
+        }
+    }
+    out
+}
+
+/// One frame per vertex: `batch(base)` gives the unit tangents and handedness of vertices
+/// `base..base + LANES`; a lane whose tangent is zero, not finite, or off unit length by
+/// more than `cleaned` keeps, and the tail of fewer than `LANES` vertices, take
+/// `scalar(v)` (the same frame, by the scalar code), then `cleaned`. Vertices without a
+/// frame are NaN, for [`super::assemble::fill_missing`]; the flag says whether there is any.
+pub(crate) fn per_vertex(
+    count: usize,
+    batch: impl Fn(usize) -> (Lane3, [f32; LANES]),
+    scalar: impl Fn(usize) -> Option<Vec4>,
+) -> (Vec<Vec4>, bool) {
+    let mut out = Vec::with_capacity(count);
+    let mut missing = false;
+    let mut one = |v: usize, out: &mut Vec<Vec4>| {
+        let f = scalar(v).and_then(cleaned).unwrap_or_else(|| {
+            missing = true;
+            Vec4::NAN
+        });
+        out.push(f);
+    };
+    let full = count - count % LANES;
+    for base in (0..full).step_by(LANES) {
+        let (t, w) = batch(base);
+        let l2 = dot(&t, &t);
+        for l in 0..LANES {
+            let tl = Vec3::new(t[0][l], t[1][l], t[2][l]);
+            // `cleaned` keeps such a frame as it is.
+            if tl.is_finite() && l2[l] > 0.0 && (l2[l] - 1.0).abs() <= 1e-6 {
+                out.push(Vec4::from((tl, w[l])));
+            } else {
+                one(base + l, &mut out);
+            }
+        }
+    }
+    for v in full..count {
+        one(v, &mut out);
+    }
+    (out, missing)
+}
+
+/// Awkward meshes for the tests that hold the batched passes to the scalar code's bits.
+#[cfg(test)]
+pub(crate) mod testing {
+    use glam::{Vec2, Vec3};
+
+    /// A mesh of `n` vertices and `3n` triangles, from `seed`: random positions, normals
+    /// and UVs, with a share of zero, tiny, huge and non-unit normals, zero-UV-area
+    /// triangles, repeated vertices and vertices no triangle names, so that lanes of every
+    /// kind (common, fallen back to the scalar code, missing) occur in most batches.
+    pub(crate) fn awkward_mesh(seed: u64, n: usize) -> (Vec<Vec3>, Vec<Vec3>, Vec<Vec2>, Vec<u32>) {
+        let mut s = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
+        let mut next = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let mut p = Vec::new();
+        let mut nrm = Vec::new();
+        let mut uv = Vec::new();
+        for i in 0..n {
+            p.push(Vec3::new(next(), next(), next()) * 2.0 - 1.0);
+            let raw = Vec3::new(next(), next(), next()) * 2.0 - 1.0;
+            nrm.push(match i % 9 {
+                0 => Vec3::ZERO,
+                1 => raw * 1e-20,
+                2 => raw * 1e20,
+                3 => raw * 3.0,
+                _ => raw.normalize_or_zero(),
+            });
+            uv.push(Vec2::new(next(), next()));
+        }
+        let mut idx = Vec::new();
+        for t in 0..3 * n {
+            // The last tenth of the vertices is never named.
+            let mut pick = || ((next() * 0.9 * n as f32) as u32).min(n as u32 - 1);
+            let (a, b, c) = (pick(), pick(), pick());
+            idx.extend_from_slice(&[a, b, c]);
+            if t % 11 == 0 {
+                // Zero UV area: all three corners share one UV.
+                uv[b as usize] = uv[a as usize];
+                uv[c as usize] = uv[a as usize];
+            }
+        }
+        (p, nrm, uv, idx)
+    }
+}
