@@ -239,6 +239,11 @@ fn check_triangle_list(indices: &[u32], vertex_count: usize) -> Result<(), MeshE
             count: indices.len(),
         });
     }
+    // One branch-free pass for the common valid list; the search only where it fails.
+    let max = indices.iter().copied().max().unwrap_or(0);
+    if indices.is_empty() || (max as usize) < vertex_count {
+        return Ok(());
+    }
     match indices
         .iter()
         .enumerate()

@@ -131,6 +131,9 @@ pub(crate) fn corners_from(
 /// remap.
 #[derive(Default)]
 pub(crate) struct Splitter {
+    /// The frame of each copy (appended to the originals' by [`finish`], so the originals'
+    /// buffer does not double its capacity for a few copies).
+    copies: Vec<Vec4>,
     /// The original vertex of each copy.
     pub copy_of: Vec<u32>,
     /// The corners on copies, ascending when corners are placed in order.
@@ -147,15 +150,9 @@ impl Splitter {
     const UNSET: u32 = u32::MAX;
 
     /// Places corner `c` of vertex `v` with `frame` (cleaned), `tangents` holding the
-    /// `vertex_count` original vertices and then the copies.
-    pub fn place(
-        &mut self,
-        tangents: &mut Vec<Vec4>,
-        vertex_count: usize,
-        c: usize,
-        v: u32,
-        frame: Vec4,
-    ) {
+    /// original vertices' frames.
+    pub fn place(&mut self, tangents: &mut [Vec4], c: usize, v: u32, frame: Vec4) {
+        let vertex_count = tangents.len();
         let same =
             |a: Vec4, b: Vec4| a.to_array().map(f32::to_bits) == b.to_array().map(f32::to_bits);
         let own = &mut tangents[v as usize];
@@ -176,7 +173,7 @@ impl Splitter {
             Some(&first) => {
                 let mut at = first;
                 loop {
-                    if same(tangents[at as usize], frame) {
+                    if same(self.copies[at as usize - vertex_count], frame) {
                         break at;
                     }
                     let k = at as usize - vertex_count;
@@ -189,7 +186,7 @@ impl Splitter {
             }
         };
         if out == new {
-            tangents.push(frame);
+            self.copies.push(frame);
             self.copy_of.push(v);
             self.next_copy.push(Self::UNSET);
         }
@@ -216,7 +213,7 @@ pub(crate) fn frames_from(
     let mut split = Splitter::default();
     for (c, &v) in input.indices.iter().enumerate() {
         let frame = corner_frame(frame_of(c), input.normals[v as usize], &mut report);
-        split.place(&mut tangents, vertex_count, c, v, frame);
+        split.place(&mut tangents, c, v, frame);
     }
     for (v, t) in tangents[..vertex_count].iter_mut().enumerate() {
         if t.x.is_nan() {
@@ -231,10 +228,12 @@ pub(crate) fn frames_from(
 pub(crate) fn finish(
     method: TangentMethod,
     input: &Prepared<'_>,
-    tangents: Vec<Vec4>,
+    mut tangents: Vec<Vec4>,
     split: Splitter,
     mut report: TangentReport,
 ) -> TangentFrames {
+    tangents.reserve_exact(split.copies.len());
+    tangents.extend_from_slice(&split.copies);
     report.position_scale_exponent = input.position_scale_exponent;
     TangentFrames {
         method,

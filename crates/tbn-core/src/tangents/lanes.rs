@@ -22,13 +22,13 @@ pub(crate) type Lane3 = [[f32; LANES]; 3];
 /// `src[base..base + LANES]`, component-major.
 #[inline(always)]
 pub(crate) fn gather(src: &[Vec3], base: usize) -> Lane3 {
-    let mut out = [[0.0; LANES]; 3];
-    for (l, v) in src[base..base + LANES].iter().enumerate() {
-        out[0][l] = v.x;
-        out[1][l] = v.y;
-        out[2][l] = v.z;
-    }
-    out
+    gather_by(|l| src[base + l])
+}
+
+/// The xyz of `src[base..base + LANES]`, component-major.
+#[inline(always)]
+pub(crate) fn gather_xyz(src: &[Vec4], base: usize) -> Lane3 {
+    gather_by(|l| src[base + l].truncate())
 }
 
 /// `f(l)` for every lane `l`, component-major.
@@ -93,45 +93,45 @@ pub(crate) fn reject(t: &Lane3, n: &Lane3) -> Lane3 {
     out
 }
 
-/// One frame per vertex: `batch(base)` gives the unit tangents and handedness of vertices
-/// `base..base + LANES`; a lane whose tangent is zero, not finite, or off unit length by
-/// more than `cleaned` keeps, and the tail of fewer than `LANES` vertices, take
-/// `scalar(v)` (the same frame, by the scalar code), then `cleaned`. Vertices without a
-/// frame are NaN, for [`super::assemble::fill_missing`]; the flag says whether there is any.
+/// One frame per vertex, made in place from the per-vertex sums a method kept in `sums`
+/// (see `super::vector::Sums`): `batch(sums, base)` gives the unit tangents and handedness
+/// of vertices `base..base + LANES`; a lane whose tangent is zero, not finite, or off unit
+/// length by more than `cleaned` keeps, and the tail of fewer than `LANES` vertices, take
+/// `scalar(v, sum)` (the same frame, by the scalar code), then `cleaned`. Vertices without
+/// a frame are NaN, for [`super::assemble::fill_missing`]; the flag says whether there is
+/// any.
 pub(crate) fn per_vertex(
-    count: usize,
-    batch: impl Fn(usize) -> (Lane3, [f32; LANES]),
-    scalar: impl Fn(usize) -> Option<Vec4>,
+    mut sums: Vec<Vec4>,
+    batch: impl Fn(&[Vec4], usize) -> (Lane3, [f32; LANES]),
+    scalar: impl Fn(usize, Vec4) -> Option<Vec4>,
 ) -> (Vec<Vec4>, bool) {
-    let mut out = Vec::with_capacity(count);
     let mut missing = false;
-    let mut one = |v: usize, out: &mut Vec<Vec4>| {
-        let f = scalar(v).and_then(cleaned).unwrap_or_else(|| {
+    let mut one = |v: usize, sum: Vec4| {
+        scalar(v, sum).and_then(cleaned).unwrap_or_else(|| {
             missing = true;
             Vec4::NAN
-        });
-        out.push(f);
+        })
     };
+    let count = sums.len();
     let full = count - count % LANES;
     for base in (0..full).step_by(LANES) {
-        let (t, w) = batch(base);
+        let (t, w) = batch(&sums, base);
         let l2 = dot(&t, &t);
         for l in 0..LANES {
             let tl = Vec3::new(t[0][l], t[1][l], t[2][l]);
             // `cleaned` keeps such a frame as it is.
-            if tl.is_finite() && l2[l] > 0.0 && (l2[l] - 1.0).abs() <= 1e-6 {
-                out.push(Vec4::from((tl, w[l])));
+            sums[base + l] = if tl.is_finite() && l2[l] > 0.0 && (l2[l] - 1.0).abs() <= 1e-6 {
+                Vec4::from((tl, w[l]))
             } else {
-                one(base + l, &mut out);
-            }
+                one(base + l, sums[base + l])
+            };
         }
     }
-    for v in full..count {
-        one(v, &mut out);
+    for (v, sum) in sums.iter_mut().enumerate().skip(full) {
+        *sum = one(v, *sum);
     }
-    (out, missing)
+    (sums, missing)
 }
-
 /// Awkward meshes for the tests that hold the batched passes to the scalar code's bits.
 #[cfg(test)]
 pub(crate) mod testing {

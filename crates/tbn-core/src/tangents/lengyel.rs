@@ -21,7 +21,7 @@ use glam::{DVec3, Vec3, Vec4};
 use super::assemble::{Splitter, cleaned, corner_frame, fill_missing, finish};
 use super::face_derivatives::{FaceDerivatives, solve};
 use super::lanes;
-use super::vector::{Real, Vector, uv};
+use super::vector::{Real, Sums, Vector, uv};
 use super::{FaceWeighting, Precision, Prepared, TangentFrames, TangentMethod, TangentReport};
 
 pub(crate) fn generate(
@@ -29,27 +29,35 @@ pub(crate) fn generate(
     weighting: FaceWeighting,
     precision: Precision,
 ) -> TangentFrames {
+    let normals = input.normals;
     match precision {
-        Precision::F32 => run::<Vec3>(input, weighting, |dense, tag| {
-            // Eight vertices at a time: the bits of `slot_frame`, faster.
-            let normals = input.normals;
-            let batch = |base: usize| {
+        Precision::F32 => run::<Vec3>(input, weighting, |t_sums, b_sums, tag| {
+            // In place, eight vertices at a time: the bits of `slot_frame`, faster.
+            let batch = |sums: &[Vec4], base: usize| {
                 let n = lanes::gather(normals, base);
-                let st = lanes::gather_by(|l| dense[base + l].t);
-                let sb = lanes::gather_by(|l| dense[base + l].b);
+                let st = lanes::gather_xyz(sums, base);
+                let sb = lanes::gather(b_sums, base);
                 let t = lanes::normalize_or_zero(&lanes::reject(&st, &n));
                 let d = lanes::dot(&lanes::cross(&n, &t), &sb);
                 (t, d.map(|d| if d < 0.0 { -1.0 } else { 1.0 }))
             };
-            lanes::per_vertex(dense.len(), batch, |v| {
-                (tag[v] != 0).then(|| slot_frame(&dense[v], normals[v]))?
+            lanes::per_vertex(t_sums, batch, |v, t| {
+                let slot = Slot {
+                    t: t.truncate(),
+                    b: b_sums[v],
+                };
+                (tag[v] != 0).then(|| slot_frame(&slot, normals[v]))?
             })
         }),
-        Precision::F64 => run::<DVec3>(input, weighting, |dense, tag| {
+        Precision::F64 => run::<DVec3>(input, weighting, |t_sums, b_sums, tag| {
             let mut missing = false;
-            let tangents = (0..dense.len())
+            let tangents = (0..t_sums.len())
                 .map(|v| {
-                    let f = (tag[v] != 0).then(|| slot_frame(&dense[v], input.normals[v]));
+                    let slot = Slot {
+                        t: t_sums[v],
+                        b: b_sums[v],
+                    };
+                    let f = (tag[v] != 0).then(|| slot_frame(&slot, normals[v]));
                     f.flatten().and_then(cleaned).unwrap_or_else(|| {
                         missing = true;
                         Vec4::NAN
@@ -69,9 +77,9 @@ struct Slot<V> {
 }
 
 /// A vertex's orientations, one byte each: 0 while no face with a UV derivative touched
-/// it, else `1 + side` of the first such face (whose sums the dense slot holds), plus
+/// it, else `1 + side` of the first such face (whose sums the dense arrays hold), plus
 /// [`OTHER`] once a face of the other side touched it too (whose sums are in the overflow
-/// map: mirror seams are rare, so most vertices need one slot).
+/// map: mirror seams are rare, so most vertices need one orientation's sums).
 const OTHER: u8 = 4;
 
 /// Triangle `f`'s positions and its derivatives, or `None` for a non-finite triangle or
@@ -128,24 +136,27 @@ fn slot_frame<V: Vector>(slot: &Slot<V>, n: Vec3) -> Option<Vec4> {
     (t.length_squared() > 0.0).then(|| Vec4::from((t, w)))
 }
 
-/// The method, with `per_vertex(dense, tag)` giving every vertex its dense slot's frame,
-/// cleaned, or NaN (and `true`) where there is none.
+/// The method, with `per_vertex(t_sums, b_sums, tag)` turning every vertex's dense sums
+/// into its frame, cleaned, or NaN (and `true`) where there is none.
 fn run<V: Vector>(
     input: &Prepared<'_>,
     weighting: FaceWeighting,
-    per_vertex: impl FnOnce(&[Slot<V>], &[u8]) -> (Vec<Vec4>, bool),
+    per_vertex: impl FnOnce(V::Sums, &[V], &[u8]) -> (Vec<Vec4>, bool),
 ) -> TangentFrames {
     let n = input.positions.len();
     let zero = Slot {
         t: V::ZERO,
         b: V::ZERO,
     };
-    let mut dense = vec![zero; n];
+    // T's sums are kept where the frames will be (see `Sums`), B's beside them.
+    let mut t_sums = V::Sums::zeroed(n);
+    let mut b_sums = vec![V::ZERO; n];
     let mut tag = vec![0u8; n];
-    let mut other: HashMap<u32, Slot<V>> = HashMap::new();
+    // Vertices of both orientations: [the dense sums' copy, the other side's sums].
+    let mut other: HashMap<u32, [Slot<V>; 2]> = HashMap::new();
     let mut report = TangentReport::default();
     for (f, tri) in input.indices.chunks_exact(3).enumerate() {
-        if !input.triangle_is_finite(f) {
+        if !input.all_finite && !input.triangle_is_finite(f) {
             report.non_finite_triangles.push(f as u32);
             continue;
         }
@@ -167,19 +178,27 @@ fn run<V: Vector>(
             if tag[v] == 0 {
                 tag[v] = s;
             }
-            let slot = if tag[v] & 3 == s {
-                &mut dense[v]
+            if tag[v] & 3 == s {
+                t_sums.add(v, t * w);
+                b_sums[v] += b * w;
             } else {
                 tag[v] |= OTHER;
-                other.entry(v as u32).or_insert(zero)
-            };
-            slot.t += t * w;
-            slot.b += b * w;
+                let slot = &mut other.entry(v as u32).or_insert([zero; 2])[1];
+                slot.t += t * w;
+                slot.b += b * w;
+            }
         }
     }
-    // Vertices of one orientation: every corner has the dense slot's frame (a face without
+    for (&v, slots) in &mut other {
+        slots[0] = Slot {
+            t: t_sums.get(v as usize),
+            b: b_sums[v as usize],
+        };
+    }
+    // Vertices of one orientation: every corner has the dense sums' frame (a face without
     // a UV derivative borrows it), so no corner is split.
-    let (mut tangents, missing) = per_vertex(&dense, &tag);
+    let (mut tangents, missing) = per_vertex(t_sums, &b_sums, &tag);
+    drop(b_sums);
     let mut split = Splitter::default();
     if !other.is_empty() {
         for &v in other.keys() {
@@ -189,12 +208,9 @@ fn run<V: Vector>(
         // Vertices of both orientations, corner by corner: the frame of the corner's face
         // side; a face without a UV derivative borrows side 0's frame, else side 1's.
         let frame_of = |v: usize, s: usize| -> Option<Vec4> {
-            let slot = if usize::from(tag[v] & 3) == 1 + s {
-                Some(&dense[v])
-            } else {
-                other.get(&(v as u32))
-            };
-            slot_frame(slot?, input.normals[v])
+            let slots = other.get(&(v as u32))?;
+            let k = usize::from(usize::from(tag[v] & 3) != 1 + s);
+            slot_frame(&slots[k], input.normals[v])
         };
         for (c, &v) in input.indices.iter().enumerate() {
             if tag[v as usize] & OTHER == 0 {
@@ -206,7 +222,7 @@ fn run<V: Vector>(
                 None => frame_of(vu, 0).or_else(|| frame_of(vu, 1)),
             };
             let frame = corner_frame(frame, input.normals[vu], &mut report);
-            split.place(&mut tangents, n, c, v, frame);
+            split.place(&mut tangents, c, v, frame);
         }
     }
     if missing {
@@ -249,11 +265,15 @@ mod tests {
             let method = TangentMethod::Lengyel(FaceWeighting::Angle);
             let input = Prepared::new(view, method, true).expect("valid");
             let batched = super::generate(&input, FaceWeighting::Angle, super::Precision::F32);
-            let scalar = run::<glam::Vec3>(&input, FaceWeighting::Angle, |dense, tag| {
+            let scalar = run::<glam::Vec3>(&input, FaceWeighting::Angle, |t_sums, b_sums, tag| {
                 let mut missing = false;
-                let t = (0..dense.len())
+                let t = (0..t_sums.len())
                     .map(|v| {
-                        let f = (tag[v] != 0).then(|| slot_frame(&dense[v], n[v])).flatten();
+                        let slot = super::Slot {
+                            t: t_sums[v].truncate(),
+                            b: b_sums[v],
+                        };
+                        let f = (tag[v] != 0).then(|| slot_frame(&slot, n[v])).flatten();
                         f.and_then(super::cleaned).unwrap_or_else(|| {
                             missing = true;
                             Vec4::NAN

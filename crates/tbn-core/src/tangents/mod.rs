@@ -245,19 +245,22 @@ pub(crate) struct Prepared<'a> {
     pub all_finite: bool,
 }
 
+/// The largest of `|c|`'s bits over the components `c` of `values`. For non-negative
+/// floats the bits order as the values do, and infinities and NaNs have the largest bits
+/// of all, so the result is below `f32::INFINITY`'s bits exactly when every component is
+/// finite, and then it is the bits of the largest magnitude: one branch-free pass.
+fn max_magnitude_bits<const N: usize>(values: impl Iterator<Item = [f32; N]>) -> u32 {
+    values.fold(0, |m, v| {
+        v.iter().fold(m, |m, c| m.max(c.to_bits() & 0x7fff_ffff))
+    })
+}
+
 /// The largest finite magnitude among the components of `positions`, and whether every
-/// component is finite: one pass, so the common all-finite mesh is read once.
+/// component is finite.
 fn position_range(positions: &[Vec3]) -> (f32, bool) {
-    // The common case without branches: a lane-wise maximum, and `abs < ∞` (false for NaN)
-    // for finiteness.
-    let (mut max, mut finite) = (Vec3::ZERO, true);
-    for p in positions {
-        let a = p.abs();
-        finite &= a.cmplt(Vec3::INFINITY).all();
-        max = max.max(a);
-    }
-    if finite {
-        return (max.max_element(), true);
+    let bits = max_magnitude_bits(positions.iter().map(|p| p.to_array()));
+    if bits < f32::INFINITY.to_bits() {
+        return (f32::from_bits(bits), true);
     }
     let finite_max = positions
         .iter()
@@ -312,9 +315,12 @@ impl<'a> Prepared<'a> {
         } else {
             (std::borrow::Cow::Borrowed(mesh.positions), 0)
         };
+        let finite_bits = |bits: u32| bits < f32::INFINITY.to_bits();
         let all_finite = positions_finite
-            && mesh.normals.iter().all(|n| n.is_finite())
-            && uvs.iter().all(|uv: &Vec2| uv.is_finite());
+            && finite_bits(max_magnitude_bits(
+                mesh.normals.iter().map(|n| n.to_array()),
+            ))
+            && finite_bits(max_magnitude_bits(uvs.iter().map(|uv| uv.to_array())));
         Prepared {
             positions,
             normals: mesh.normals,
@@ -340,7 +346,7 @@ impl<'a> Prepared<'a> {
     }
 
     /// True when every attribute of triangle `t` is finite.
-    #[inline]
+    #[inline(always)]
     pub fn triangle_is_finite(&self, t: usize) -> bool {
         self.all_finite
             || self.indices[3 * t..3 * t + 3].iter().all(|&i| {

@@ -24,18 +24,19 @@ use glam::{DVec3, Vec3, Vec4};
 
 use super::face_derivatives::solve;
 use super::lanes;
-use super::vector::{Vector, uv};
+use super::vector::{Sums, Vector, uv};
 use super::{Precision, Prepared, TangentFrames, TangentMethod, TangentReport};
 
 pub(crate) fn generate(input: &Prepared<'_>, precision: Precision) -> TangentFrames {
     match precision {
         Precision::F32 => {
-            let (t_sum, report) = accumulate::<Vec3>(input);
-            // Steps 3–4 eight vertices at a time: the bits of `frame`, faster.
+            // The sums are kept in the output's buffer and become the frames in place.
+            let (sums, report) = accumulate::<Vec3>(input);
             let normals = input.normals;
-            let batch = |base: usize| {
+            // Steps 3–4 eight vertices at a time: the bits of `frame`, faster.
+            let batch = |sums: &[Vec4], base: usize| {
                 let n = lanes::gather(normals, base);
-                let t = lanes::normalize_or_zero(&lanes::gather(&t_sum, base));
+                let t = lanes::normalize_or_zero(&lanes::gather_xyz(sums, base));
                 let t_prime = lanes::normalize_or_zero(&lanes::reject(&t, &n));
                 let b_prime = lanes::cross(&t_prime, &n);
                 let d = lanes::dot(&lanes::cross(&n, &t_prime), &b_prime);
@@ -43,7 +44,7 @@ pub(crate) fn generate(input: &Prepared<'_>, precision: Precision) -> TangentFra
                 (t_prime, w)
             };
             let (tangents, missing) =
-                lanes::per_vertex(t_sum.len(), batch, |v| frame(input, &t_sum, v));
+                lanes::per_vertex(sums, batch, |v, sum| frame(normals[v], sum.truncate()));
             super::assemble::from_vertex_frames(
                 TangentMethod::Seed,
                 input,
@@ -53,24 +54,20 @@ pub(crate) fn generate(input: &Prepared<'_>, precision: Precision) -> TangentFra
             )
         }
         Precision::F64 => {
-            let (t_sum, report) = accumulate::<DVec3>(input);
-            super::frames_per_vertex(
-                TangentMethod::Seed,
-                input,
-                |v| frame(input, &t_sum, v),
-                report,
-            )
+            let (sums, report) = accumulate::<DVec3>(input);
+            let frame_of = |v| frame(input.normals[v], sums[v]);
+            super::frames_per_vertex(TangentMethod::Seed, input, frame_of, report)
         }
     }
 }
 
 /// Steps 1–2: the unweighted sum of the faces' ∂P/∂u at every vertex.
-fn accumulate<V: Vector>(input: &Prepared<'_>) -> (Vec<V>, TangentReport) {
+fn accumulate<V: Vector>(input: &Prepared<'_>) -> (V::Sums, TangentReport) {
     let n = input.positions.len();
-    let mut t_sum = vec![V::ZERO; n];
+    let mut t_sum = V::Sums::zeroed(n);
     let mut report = TangentReport::default();
     for (f, tri) in input.indices.chunks_exact(3).enumerate() {
-        if !input.triangle_is_finite(f) {
+        if !input.all_finite && !input.triangle_is_finite(f) {
             report.non_finite_triangles.push(f as u32);
             continue;
         }
@@ -88,16 +85,17 @@ fn accumulate<V: Vector>(input: &Prepared<'_>) -> (Vec<V>, TangentReport) {
         // The assignment accumulates B as well, normalises it and then replaces it with
         // B' = T' × N below: it cannot change the result, so it is not summed.
         for &v in &i {
-            t_sum[v] += d.dp_du;
+            t_sum.add(v, d.dp_du);
         }
     }
     (t_sum, report)
 }
 
-/// Steps 3–4 at vertex `v`: T normalised, Gram-Schmidt, `B' = T' × N`.
-fn frame<V: Vector>(input: &Prepared<'_>, t_sum: &[V], v: usize) -> Option<Vec4> {
-    let normal = V::from_vec3(input.normals[v]);
-    let t = t_sum[v].normalize_or_zero();
+/// Steps 3–4 at a vertex of normal `n` and sum `t_sum`: T normalised, Gram-Schmidt,
+/// `B' = T' × N`.
+fn frame<V: Vector>(n: Vec3, t_sum: V) -> Option<Vec4> {
+    let normal = V::from_vec3(n);
+    let t = t_sum.normalize_or_zero();
     let t_prime = (t - normal * normal.dot(t)).normalize_or_zero();
     // B' = T' × N = −cross(N, T'): in glTF's convention that is w = −1, always.
     let b_prime = t_prime.cross(normal);
@@ -114,13 +112,15 @@ fn frame<V: Vector>(input: &Prepared<'_>, t_sum: &[V], v: usize) -> Option<Vec4>
 mod tests {
     use glam::Vec3;
 
+    use super::super::face_derivatives::solve;
     use super::super::lanes::testing::awkward_mesh;
-    use super::super::{Precision, Prepared, TangentMethod};
-    use super::{accumulate, frame, generate};
+    use super::super::{Precision, Prepared, TangentMethod, TangentReport};
+    use super::{frame, generate};
     use crate::mesh::{MeshView, UvConvention};
 
-    /// The f32 frames computed eight vertices at a time are the scalar code's, bit for bit,
-    /// and so is the report, on meshes where every kind of lane occurs.
+    /// The f32 frames, summed in the output's lanes and computed eight vertices at a time,
+    /// are the plain scalar code's (`Vec3` sums, `frame` per vertex), bit for bit, and so
+    /// is the report, on meshes where every kind of lane occurs.
     #[test]
     fn batched_frames_equal_the_scalar_frames() {
         for seed in 0..40 {
@@ -134,11 +134,21 @@ mod tests {
             };
             let input = Prepared::new(view, TangentMethod::Seed, true).expect("valid");
             let batched = generate(&input, Precision::F32);
-            let (t_sum, report) = accumulate::<Vec3>(&input);
+            let mut sums = vec![Vec3::ZERO; p.len()];
+            let mut report = batched.report.clone();
+            report.fallback_corners = 0;
+            report.unreferenced_vertices = 0;
+            for tri in idx.chunks_exact(3) {
+                let i = [0, 1, 2].map(|k| tri[k] as usize);
+                let at = |k: usize| input.positions[i[k]];
+                if let Some(d) = solve([at(0), at(1), at(2)], i.map(|v| input.uv(v).to_array())) {
+                    i.iter().for_each(|&v| sums[v] += d.dp_du);
+                }
+            }
             let scalar = super::super::frames_per_vertex(
                 TangentMethod::Seed,
                 &input,
-                |v| frame(&input, &t_sum, v),
+                |v| frame(n[v], sums[v]),
                 report,
             );
             let bits = |f: &super::TangentFrames| -> Vec<[u32; 4]> {
@@ -153,6 +163,7 @@ mod tests {
                 scalar.report.fallback_corners > 0 || p.len() < 10,
                 "seed {seed}: no fallback"
             );
+            let _ = TangentReport::default();
         }
     }
 }

@@ -3,7 +3,7 @@
 
 use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub};
 
-use glam::{DVec3, Vec2, Vec3};
+use glam::{DVec3, Vec2, Vec3, Vec4};
 
 /// The scalar of a [`Vector`].
 pub(crate) trait Real:
@@ -35,6 +35,51 @@ pub(crate) trait Vector:
     fn length(self) -> Self::S;
     fn normalize_or_zero(self) -> Self;
     fn is_finite(self) -> bool;
+    /// Where per-vertex sums of this vector are kept: see [`Sums`].
+    type Sums: Sums<Self>;
+}
+
+/// Per-vertex sums of a [`Vector`]. f32 sums are kept in a `Vec4` per vertex (xyz the sum,
+/// w zero), the layout of `TangentFrames::tangents`, so that a method turns its sums into
+/// its frames in place; adding in a `Vec4`'s lanes rounds as adding a `Vec3`'s components
+/// does, so the sums' bits are the same.
+pub(crate) trait Sums<V>: Sized {
+    /// `n` zero sums.
+    fn zeroed(n: usize) -> Self;
+    /// Adds `x` to vertex `v`'s sum.
+    fn add(&mut self, v: usize, x: V);
+    /// Vertex `v`'s sum.
+    fn get(&self, v: usize) -> V;
+}
+
+impl Sums<Vec3> for Vec<Vec4> {
+    #[inline]
+    fn zeroed(n: usize) -> Self {
+        vec![Vec4::ZERO; n]
+    }
+    #[inline(always)]
+    fn add(&mut self, v: usize, x: Vec3) {
+        self[v] += x.extend(0.0);
+    }
+    #[inline(always)]
+    fn get(&self, v: usize) -> Vec3 {
+        self[v].truncate()
+    }
+}
+
+impl Sums<DVec3> for Vec<DVec3> {
+    #[inline]
+    fn zeroed(n: usize) -> Self {
+        vec![DVec3::ZERO; n]
+    }
+    #[inline(always)]
+    fn add(&mut self, v: usize, x: DVec3) {
+        self[v] += x;
+    }
+    #[inline(always)]
+    fn get(&self, v: usize) -> DVec3 {
+        self[v]
+    }
 }
 
 macro_rules! impl_real {
@@ -61,9 +106,10 @@ impl_real!(f32);
 impl_real!(f64);
 
 macro_rules! impl_vector {
-    ($v:ty, $s:ty, $from:expr, $to:expr) => {
+    ($v:ty, $s:ty, $sums:ty, $from:expr, $to:expr) => {
         impl Vector for $v {
             type S = $s;
+            type Sums = $sums;
             const ZERO: Self = <$v>::ZERO;
             #[inline]
             fn from_vec3(v: Vec3) -> Self {
@@ -96,8 +142,14 @@ macro_rules! impl_vector {
         }
     };
 }
-impl_vector!(Vec3, f32, |v| v, |v| v);
-impl_vector!(DVec3, f64, |v: Vec3| v.as_dvec3(), |v: DVec3| v.as_vec3());
+impl_vector!(Vec3, f32, Vec<Vec4>, |v| v, |v| v);
+impl_vector!(
+    DVec3,
+    f64,
+    Vec<DVec3>,
+    |v: Vec3| v.as_dvec3(),
+    |v: DVec3| v.as_vec3()
+);
 
 /// A UV pair in the precision of `V`.
 #[inline]
