@@ -132,6 +132,53 @@ pub(crate) fn per_vertex(
     }
     (sums, missing)
 }
+/// `acos(clamp(x, −1, 1))` for every value of `x`, eight lanes at a time: Cephes' `acosf`
+/// (S. L. Moshier), its arcsine polynomial on `[0, 0.5]` and, beyond `|x| = 0.5`,
+/// `acos x = 2·asin √((1 − x)/2)` (or `π −` that for negative x), written without branches
+/// so that it vectorises. Within 2.5e-7 of the true angle, relative (see the test); NaN
+/// stays NaN. Lengyel's angle weights take it in f32: per angle it costs a fraction of
+/// the C library's `acosf`, which is most of that method's time otherwise.
+pub(crate) fn acos_clamped(x: &mut [f32]) {
+    let mut chunks = x.chunks_exact_mut(LANES);
+    for chunk in &mut chunks {
+        let mut lane = [0.0; LANES];
+        lane.copy_from_slice(chunk);
+        chunk.copy_from_slice(&acos_lanes(lane));
+    }
+    for v in chunks.into_remainder() {
+        let mut lane = [0.0; LANES];
+        lane[0] = *v;
+        *v = acos_lanes(lane)[0];
+    }
+}
+
+#[inline(always)]
+// Cephes' coefficients, as published.
+#[allow(clippy::excessive_precision)]
+fn acos_lanes(x: [f32; LANES]) -> [f32; LANES] {
+    let mut out = [0.0; LANES];
+    for l in 0..LANES {
+        let x = x[l].clamp(-1.0, 1.0);
+        let a = x.abs();
+        let big = a > 0.5;
+        let z = if big { 0.5 * (1.0 - a) } else { x * x };
+        let s = if big { z.sqrt() } else { x };
+        let poly = (((4.216_32e-2 * z + 2.418_131_1e-2) * z + 4.547_002_6e-2) * z + 7.495_300_3e-2)
+            * z
+            + 1.666_675_2e-1;
+        let asin = poly * z * s + s;
+        let twice = 2.0 * asin;
+        out[l] = if !big {
+            std::f32::consts::FRAC_PI_2 - asin
+        } else if x > 0.0 {
+            twice
+        } else {
+            std::f32::consts::PI - twice
+        };
+    }
+    out
+}
+
 /// Awkward meshes for the tests that hold the batched passes to the scalar code's bits.
 #[cfg(test)]
 pub(crate) mod testing {
@@ -177,5 +224,41 @@ pub(crate) mod testing {
             }
         }
         (p, nrm, uv, idx)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    /// The vector arccosine against f64's, over a dense sweep of [−1, 1], the ends, values
+    /// beyond them (clamped) and NaN.
+    #[test]
+    fn acos_is_within_its_documented_error() {
+        let mut x: Vec<f32> = (0..=200_000).map(|k| k as f32 / 100_000.0 - 1.0).collect();
+        x.extend([
+            -1.0,
+            1.0,
+            0.5,
+            -0.5,
+            0.5f32.next_up(),
+            1e-30,
+            -1e-30,
+            0.0,
+            -0.0,
+            2.0,
+            -7.0,
+        ]);
+        let mut y = x.clone();
+        y.push(f32::NAN);
+        super::acos_clamped(&mut y);
+        assert!(y.pop().is_some_and(f32::is_nan));
+        let mut worst = 0.0f64;
+        for (&x, &y) in x.iter().zip(&y) {
+            let exact = f64::from(x).clamp(-1.0, 1.0).acos();
+            // Relative, but absolute near acos = 0 (x → 1), where one f32 ulp of x moves
+            // the angle by more than the angle's own ulp.
+            let err = (f64::from(y) - exact).abs() / exact.max(1e-3);
+            worst = worst.max(err);
+        }
+        assert!(worst < 2.5e-7, "worst relative error {worst:e}");
     }
 }

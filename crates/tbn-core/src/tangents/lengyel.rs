@@ -100,12 +100,13 @@ fn side<V: Vector>(d: &FaceDerivatives<V>) -> usize {
     usize::from(d.det < V::S::ZERO)
 }
 
-/// The weights of corners 0, 1, 2 of a face at `p`, whose doubled area is `area2`.
-/// Angle weighting normalises each edge once: the edges leaving corners 1 and 2 are the
-/// negated edges from corner 0, and negation is exact, so the angles are those of
-/// normalising both edges at every corner.
+/// The weights of corners 0, 1, 2 of a face at `p`, whose doubled area is `area2`; for
+/// angle weighting the cosines of the corner angles, which [`run`] turns into angles for
+/// eight faces at once ([`Real::acos_clamped_all`]). The edges are normalised once each:
+/// the edges leaving corners 1 and 2 are the negated edges from corner 0, and negation is
+/// exact, so the cosines are those of normalising both edges at every corner.
 #[inline]
-fn weights<V: Vector>(weighting: FaceWeighting, p: [V; 3], area2: V::S) -> [V::S; 3] {
+fn weights_or_cosines<V: Vector>(weighting: FaceWeighting, p: [V; 3], area2: V::S) -> [V::S; 3] {
     match weighting {
         FaceWeighting::Uniform => [V::S::ONE; 3],
         FaceWeighting::Area => [area2; 3],
@@ -113,13 +114,18 @@ fn weights<V: Vector>(weighting: FaceWeighting, p: [V; 3], area2: V::S) -> [V::S
             let e01 = (p[1] - p[0]).normalize_or_zero();
             let e02 = (p[2] - p[0]).normalize_or_zero();
             let e12 = (p[2] - p[1]).normalize_or_zero();
-            [
-                e01.dot(e02).acos_clamped(),
-                (-e12.dot(e01)).acos_clamped(),
-                e02.dot(e12).acos_clamped(),
-            ]
+            [e01.dot(e02), -e12.dot(e01), e02.dot(e12)]
         }
     }
+}
+
+/// A face's contribution to its corners' sums: vertices, orientation (`1 + side`) and
+/// unit ∂P/∂u, ∂P/∂v.
+struct Term<V> {
+    i: [usize; 3],
+    s: u8,
+    t: V,
+    b: V,
 }
 
 /// The frame of one slot at a vertex of normal `n`: Gram-Schmidt, and the handedness
@@ -155,37 +161,53 @@ fn run<V: Vector>(
     // Vertices of both orientations: [the dense sums' copy, the other side's sums].
     let mut other: HashMap<u32, [Slot<V>; 2]> = HashMap::new();
     let mut report = TangentReport::default();
-    for (f, tri) in input.indices.chunks_exact(3).enumerate() {
-        if !input.all_finite && !input.triangle_is_finite(f) {
-            report.non_finite_triangles.push(f as u32);
-            continue;
-        }
-        let i = [tri[0] as usize, tri[1] as usize, tri[2] as usize];
-        let p = i.map(|i| V::from_vec3(input.positions[i]));
-        let area2 = (p[1] - p[0]).cross(p[2] - p[0]).length();
-        if area2 == V::S::ZERO {
-            report.degenerate_triangles.push(f as u32);
-        }
-        let Some(d) = solve(p, i.map(|i| uv::<V>(input.uv(i)))) else {
-            report.zero_uv_area_triangles.push(f as u32);
-            continue;
-        };
-        let s = 1 + side(&d) as u8;
-        let t = d.dp_du.normalize_or_zero();
-        let b = d.dp_dv.normalize_or_zero();
-        for (k, w) in weights(weighting, p, area2).into_iter().enumerate() {
-            let v = i[k];
-            if tag[v] == 0 {
-                tag[v] = s;
+    let faces = input.indices.len() / 3;
+    let mut terms: Vec<Term<V>> = Vec::with_capacity(lanes::LANES);
+    let mut weights = [[V::S::ZERO; 3]; lanes::LANES];
+    for start in (0..faces).step_by(lanes::LANES) {
+        terms.clear();
+        for f in start..faces.min(start + lanes::LANES) {
+            if !input.all_finite && !input.triangle_is_finite(f) {
+                report.non_finite_triangles.push(f as u32);
+                continue;
             }
-            if tag[v] & 3 == s {
-                t_sums.add(v, t * w);
-                b_sums[v] += b * w;
-            } else {
-                tag[v] |= OTHER;
-                let slot = &mut other.entry(v as u32).or_insert([zero; 2])[1];
-                slot.t += t * w;
-                slot.b += b * w;
+            let tri = &input.indices[3 * f..3 * f + 3];
+            let i = [tri[0] as usize, tri[1] as usize, tri[2] as usize];
+            let p = i.map(|i| V::from_vec3(input.positions[i]));
+            let area2 = (p[1] - p[0]).cross(p[2] - p[0]).length();
+            if area2 == V::S::ZERO {
+                report.degenerate_triangles.push(f as u32);
+            }
+            let Some(d) = solve(p, i.map(|i| uv::<V>(input.uv(i)))) else {
+                report.zero_uv_area_triangles.push(f as u32);
+                continue;
+            };
+            weights[terms.len()] = weights_or_cosines(weighting, p, area2);
+            terms.push(Term {
+                i,
+                s: 1 + side(&d) as u8,
+                t: d.dp_du.normalize_or_zero(),
+                b: d.dp_dv.normalize_or_zero(),
+            });
+        }
+        if weighting == FaceWeighting::Angle {
+            V::S::acos_clamped_all(&mut weights.as_flattened_mut()[..3 * terms.len()]);
+        }
+        for (term, w) in terms.iter().zip(&weights) {
+            for (&v, &w) in term.i.iter().zip(w) {
+                let s = term.s;
+                if tag[v] == 0 {
+                    tag[v] = s;
+                }
+                if tag[v] & 3 == s {
+                    t_sums.add(v, term.t * w);
+                    b_sums[v] += term.b * w;
+                } else {
+                    tag[v] |= OTHER;
+                    let slot = &mut other.entry(v as u32).or_insert([zero; 2])[1];
+                    slot.t += term.t * w;
+                    slot.b += term.b * w;
+                }
             }
         }
     }

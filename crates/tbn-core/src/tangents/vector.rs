@@ -20,6 +20,8 @@ pub(crate) trait Real:
     fn from_f32(x: f32) -> Self;
     fn is_finite(self) -> bool;
     fn acos_clamped(self) -> Self;
+    /// [`Real::acos_clamped`] of every value, in place.
+    fn acos_clamped_all(x: &mut [Self]);
 }
 
 /// A 3-vector in the precision of its [`Real`].
@@ -83,7 +85,7 @@ impl Sums<DVec3> for Vec<DVec3> {
 }
 
 macro_rules! impl_real {
-    ($t:ty) => {
+    ($t:ty, $all:expr) => {
         impl Real for $t {
             const ZERO: Self = 0.0;
             const ONE: Self = 1.0;
@@ -99,11 +101,19 @@ macro_rules! impl_real {
             fn acos_clamped(self) -> Self {
                 self.clamp(-1.0, 1.0).acos()
             }
+            #[inline]
+            fn acos_clamped_all(x: &mut [Self]) {
+                $all(x)
+            }
         }
     };
 }
-impl_real!(f32);
-impl_real!(f64);
+// f32: the vectorised arccosine (within 1.4e-7 relative, see `lanes::acos_clamped`);
+// f64, the precision users pick for accuracy: the C library's.
+impl_real!(f32, super::lanes::acos_clamped);
+impl_real!(f64, |x: &mut [f64]| x
+    .iter_mut()
+    .for_each(|x| *x = x.acos_clamped()));
 
 macro_rules! impl_vector {
     ($v:ty, $s:ty, $sums:ty, $from:expr, $to:expr) => {
