@@ -164,6 +164,7 @@ fn run<V: Vector>(
     let faces = input.indices.len() / 3;
     let mut terms: Vec<Term<V>> = Vec::with_capacity(lanes::LANES);
     let mut weights = [[V::S::ZERO; 3]; lanes::LANES];
+    let (positions, uvs) = (&*input.positions, input.uv_reader());
     for start in (0..faces).step_by(lanes::LANES) {
         terms.clear();
         for f in start..faces.min(start + lanes::LANES) {
@@ -173,12 +174,12 @@ fn run<V: Vector>(
             }
             let tri = &input.indices[3 * f..3 * f + 3];
             let i = [tri[0] as usize, tri[1] as usize, tri[2] as usize];
-            let p = i.map(|i| V::from_vec3(input.positions[i]));
+            let p = i.map(|i| V::from_vec3(positions[i]));
             let area2 = (p[1] - p[0]).cross(p[2] - p[0]).length();
             if area2 == V::S::ZERO {
                 report.degenerate_triangles.push(f as u32);
             }
-            let Some(d) = solve(p, i.map(|i| uv::<V>(input.uv(i)))) else {
+            let Some(d) = solve(p, i.map(|i| uv::<V>(uvs.get(i)))) else {
                 report.zero_uv_area_triangles.push(f as u32);
                 continue;
             };

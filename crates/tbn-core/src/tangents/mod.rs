@@ -245,6 +245,28 @@ pub(crate) struct Prepared<'a> {
     pub all_finite: bool,
 }
 
+/// [`Prepared`]'s UVs, read v up: see [`Prepared::uv_reader`].
+#[derive(Clone, Copy)]
+pub(crate) struct UvReader<'a> {
+    uvs: &'a [Vec2],
+    flip_v: bool,
+}
+
+impl UvReader<'_> {
+    /// UV `i` in the bottom-left ("v up") convention.
+    #[inline(always)]
+    pub fn get(self, i: usize) -> Vec2 {
+        let uv = self.uvs[i];
+        if self.flip_v {
+            // The glTF top-left origin, read v up: the same `to_v_up`, so the same bits as
+            // a converted copy.
+            crate::mesh::UvConvention::TopLeft.to_v_up(uv)
+        } else {
+            uv
+        }
+    }
+}
+
 /// The largest of `|c|`'s bits over the components `c` of `values`. For non-negative
 /// floats the bits order as the values do, and infinities and NaNs have the largest bits
 /// of all, so the result is below `f32::INFINITY`'s bits exactly when every component is
@@ -335,13 +357,15 @@ impl<'a> Prepared<'a> {
     /// UV `i` in the bottom-left ("v up") convention.
     #[inline]
     pub fn uv(&self, i: usize) -> Vec2 {
-        let uv = self.uvs[i];
-        if self.flip_v {
-            // The glTF top-left origin, read v up: the same `to_v_up`, so the same bits as
-            // a converted copy.
-            crate::mesh::UvConvention::TopLeft.to_v_up(uv)
-        } else {
-            uv
+        self.uv_reader().get(i)
+    }
+
+    /// [`Prepared::uv`] for a loop: the slice and the flip read once.
+    #[inline]
+    pub fn uv_reader(&self) -> UvReader<'_> {
+        UvReader {
+            uvs: &self.uvs,
+            flip_v: self.flip_v,
         }
     }
 

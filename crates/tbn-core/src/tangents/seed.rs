@@ -66,19 +66,20 @@ fn accumulate<V: Vector>(input: &Prepared<'_>) -> (V::Sums, TangentReport) {
     let n = input.positions.len();
     let mut t_sum = V::Sums::zeroed(n);
     let mut report = TangentReport::default();
+    let (positions, uvs) = (&*input.positions, input.uv_reader());
     for (f, tri) in input.indices.chunks_exact(3).enumerate() {
         if !input.all_finite && !input.triangle_is_finite(f) {
             report.non_finite_triangles.push(f as u32);
             continue;
         }
         let i = [tri[0] as usize, tri[1] as usize, tri[2] as usize];
-        let p = i.map(|i| V::from_vec3(input.positions[i]));
+        let p = i.map(|i| V::from_vec3(positions[i]));
         // |cross| = 0 exactly when its square is: no square root per face.
         let c = (p[1] - p[0]).cross(p[2] - p[0]);
         if c.dot(c) == V::ZERO.dot(V::ZERO) {
             report.degenerate_triangles.push(f as u32);
         }
-        let Some(d) = solve(p, i.map(|i| uv::<V>(input.uv(i)))) else {
+        let Some(d) = solve(p, i.map(|i| uv::<V>(uvs.get(i)))) else {
             report.zero_uv_area_triangles.push(f as u32);
             continue;
         };
