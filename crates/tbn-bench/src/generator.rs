@@ -228,12 +228,111 @@ pub fn measure(mesh: &BenchMesh, v: Variant, runs: usize) -> Result<(Timing, Out
             out = generate(mesh, v)?;
             times.push(t.elapsed().as_secs_f64() * 1e3);
         }
-        times.sort_by(f64::total_cmp);
         let timing = Timing {
             runs,
-            median_ms: times[times.len() / 2],
+            median_ms: median(&mut times),
             peak,
         };
         Ok((timing, out))
     })
+}
+
+fn median(times: &mut [f64]) -> f64 {
+    times.sort_by(f64::total_cmp);
+    times[times.len() / 2]
+}
+
+/// Every variant of `variants` on `mesh`, timed in rounds: each round times one call of
+/// every variant in turn, so that a few seconds of contention on the host (a shared VM's
+/// neighbours) fall on every variant alike instead of on one row, and the ratios the
+/// targets are stated in compare calls made side by side. First, each variant's warm-up
+/// call measures its peak memory and gives the output `inspect` is called with. Returns each variant's timing, in the order of `variants`.
+pub fn measure_interleaved(
+    mesh: &BenchMesh,
+    variants: &[Variant],
+    runs: usize,
+    mut inspect: impl FnMut(usize, Output) -> Result<()>,
+) -> Result<Vec<Timing>> {
+    let pools: Vec<rayon::ThreadPool> = variants
+        .iter()
+        .map(|v| pool(v.threads))
+        .collect::<Result<_>>()?;
+    let mut peaks = Vec::with_capacity(variants.len());
+    for (k, (&v, pool)) in variants.iter().zip(&pools).enumerate() {
+        let (out, peak) = pool.install(|| alloc::peak_extra(|| generate(mesh, v)));
+        inspect(k, out?)?;
+        peaks.push(peak);
+    }
+    let mut times = vec![Vec::with_capacity(runs); variants.len()];
+    for _ in 0..runs {
+        for (k, (&v, pool)) in variants.iter().zip(&pools).enumerate() {
+            let ms = pool.install(|| -> Result<f64> {
+                let t = Instant::now();
+                let out = generate(mesh, v)?;
+                let ms = t.elapsed().as_secs_f64() * 1e3;
+                drop(out);
+                Ok(ms)
+            })?;
+            times[k].push(ms);
+        }
+    }
+    Ok(times
+        .iter_mut()
+        .zip(peaks)
+        .map(|(t, peak)| Timing {
+            runs,
+            median_ms: median(t),
+            peak,
+        })
+        .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use tbn_core::{Precision, TangentMethod};
+
+    use super::{Generator, Output, Variant, measure_interleaved};
+    use crate::meshes;
+
+    /// Interleaved rounds time every variant, in order, and hand each variant's warm-up
+    /// output to `inspect` in order: the seed's frames (no split) and the peer's corners.
+    #[test]
+    fn interleaved_rounds_time_every_variant() {
+        let mesh = meshes::torus(2_000, false);
+        let variants = [
+            Variant {
+                generator: Generator::Ours(TangentMethod::Seed),
+                precision: Precision::F32,
+                threads: 1,
+            },
+            Variant {
+                generator: Generator::Peer(crate::peers::Peer::MeshoptCompatible),
+                precision: Precision::F32,
+                threads: 1,
+            },
+        ];
+        let mut seen = Vec::new();
+        let timings = measure_interleaved(&mesh, &variants, 3, |k, out| {
+            seen.push((k, matches!(out, Output::Frames(_)), out.len()));
+            Ok(())
+        })
+        .expect("measures");
+        let corners = mesh.primitive.indices.len();
+        assert_eq!(seen, vec![(0, true, corners), (1, false, corners)]);
+        assert_eq!(timings.len(), 2);
+        for t in &timings {
+            assert_eq!(t.runs, 3);
+            assert!(
+                t.median_ms.is_finite() && t.median_ms > 0.0,
+                "{}",
+                t.median_ms
+            );
+        }
+        // The seed's peak is its output (one Vec4 per vertex), counted by the allocator.
+        assert!(
+            timings[0].peak >= mesh.primitive.vertex_count() * 16,
+            "{}",
+            timings[0].peak
+        );
+    }
 }

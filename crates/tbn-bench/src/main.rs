@@ -188,18 +188,37 @@ fn run(quick: bool) -> Result<Results> {
                 threads: 1,
             },
         )?;
+        let variants: Vec<Variant> = generator::variants()
+            .into_iter()
+            .filter(|&v| runs_at(v, tris, main_size))
+            .collect();
+        // The rows' accuracy comes from each variant's warm-up output, their times from
+        // the interleaved rounds after.
         let mut one_thread_mikk: Option<Output> = None;
-        for v in generator::variants() {
-            if !runs_at(v, tris, main_size) {
-                continue;
-            }
-            let (timing, out) = generator::measure(mesh, v, runs)?;
+        let mut pending: Vec<Row> = Vec::with_capacity(variants.len());
+        let inspect = |k: usize, out: Output| -> Result<()> {
+            let v = variants[k];
             let is_mikk = v.generator == Generator::Ours(TangentMethod::MikkTSpace);
             let bitwise = match (&one_thread_mikk, is_mikk) {
                 (Some(one), true) => Some(one.bitwise_eq(&out)),
                 _ => None,
             };
-            let mut row = row(mesh, v, &timing, &out, &reference, bitwise);
+            let untimed = Timing {
+                runs,
+                median_ms: f64::NAN,
+                peak: 0,
+            };
+            pending.push(row(mesh, v, &untimed, &out, &reference, bitwise));
+            if is_mikk && one_thread_mikk.is_none() {
+                one_thread_mikk = Some(out);
+            }
+            Ok(())
+        };
+        let timings = generator::measure_interleaved(mesh, &variants, runs, inspect)?;
+        for ((mut row, timing), v) in pending.into_iter().zip(timings).zip(&variants) {
+            row.median_ms = timing.median_ms;
+            row.mtri_per_s = tris as f64 / timing.median_ms / 1e3;
+            row.peak_extra_bytes = row.peak_extra_bytes.map(|_| timing.peak);
             if matches!(
                 v.generator,
                 Generator::Ours(TangentMethod::Seed | TangentMethod::Lengyel(_))
@@ -208,9 +227,6 @@ fn run(quick: bool) -> Result<Results> {
             }
             log_row(&row);
             rows.push(row);
-            if is_mikk && one_thread_mikk.is_none() {
-                one_thread_mikk = Some(out);
-            }
         }
     }
     Ok(Results {
