@@ -65,7 +65,7 @@ pub fn table(r: &Results) -> String {
     let _ = writeln!(s, "{BEGIN}");
     let _ = writeln!(
         s,
-        "Measured by `cargo xtask bench{}` on {} ({} cores), {}. Times are medians of ≥ 5 runs after a warm-up.\n",
+        "Measured by `cargo xtask bench{}` on {} ({} cores), {}. Times are medians of ≥ 5 rounds after a warm-up; each round times one call of every row in turn.\n",
         if r.quick { " --quick" } else { "" },
         r.machine.cpu,
         r.machine.cores,
