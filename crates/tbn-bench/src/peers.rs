@@ -260,4 +260,59 @@ mod tests {
             "peak {peak}, output {output_bytes}"
         );
     }
+
+    /// Where MikkTSpace has no frame for a corner, ours gives the w the C reference writes
+    /// there (−1, its initial orientation): a triangle without UV area, a mesh of
+    /// degenerate triangles, and the UV sphere's pole triangle at the u seam, whose corner
+    /// on the seam's pole vertex no healthy triangle shares. The frames are also the C
+    /// reference's there, up to the sign of zero, where its (1, 0, 0) is perpendicular to N.
+    #[test]
+    fn fallback_w_is_the_c_references() {
+        use glam::{Vec2, Vec3};
+        use tbn_core::Primitive;
+        let prim = |positions: Vec<Vec3>, n: Vec3, uvs: Vec<Vec2>, indices: Vec<u32>| Primitive {
+            normals: vec![n; positions.len()],
+            positions,
+            uv_sets: vec![uvs],
+            indices,
+            ..Primitive::empty(tbn_core::UvConvention::BottomLeft)
+        };
+        let (nu, nv) = tbn_core::analytic::segments_for(10_000);
+        let cases = [
+            (
+                "zero UV area",
+                prim(
+                    vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+                    Vec3::Z,
+                    vec![Vec2::splat(0.5); 3],
+                    vec![0, 1, 2],
+                ),
+            ),
+            (
+                "all degenerate",
+                prim(
+                    vec![Vec3::ZERO, Vec3::ZERO, Vec3::X, Vec3::X],
+                    Vec3::Y,
+                    vec![Vec2::ZERO, Vec2::X, Vec2::Y, Vec2::ONE],
+                    vec![0, 1, 2, 0, 2, 3, 1, 1, 1],
+                ),
+            ),
+            ("sphere", tbn_core::analytic::sphere(nu, nv, 1.0).primitive),
+        ];
+        for (what, p) in &cases {
+            let c = Peer::MikkTSpaceC.generate(p);
+            let options = tbn_core::TangentOptions::new(TangentMethod::MikkTSpace);
+            let ours = tbn_core::generate(p, &options).expect("generates");
+            assert!(
+                ours.report.fallback_corners > 0,
+                "{what}: no fallback to test"
+            );
+            for (k, r) in c.iter().enumerate() {
+                let t = ours.corner(&p.indices, k);
+                assert_eq!(t.w, r.w, "{what}: corner {k}: ours {t}, C {r}");
+                let angle = tbn_core::diagnostics::angle_deg(t.truncate(), r.truncate());
+                assert!(angle < 1e-3, "{what}: corner {k}: ours {t}, C {r}");
+            }
+        }
+    }
 }

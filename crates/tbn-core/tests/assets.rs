@@ -115,9 +115,11 @@ fn raw_gltf_uvs_would_negate_w_everywhere() {
 #[test]
 fn approximate_writers_are_measured() {
     // glTF Tools for Unity: close to MikkTSpace but not exact. Avocado: one triangle wound
-    // against its normals, so 3 corners of 2046 get the other w (99.85 %). WaterBottle: the
-    // 120 corners that disagree on w are in the 80 triangles whose stored w is mixed, which
-    // a per-corner MikkTSpace result never is; about 2 % of its corners are far off.
+    // against its normals, so 3 corners of 2046 get the other w (99.85 %). WaterBottle: w
+    // agrees on every corner, the 80 triangles whose stored w is mixed included: their
+    // corners without a MikkTSpace frame carry the w = −1 the C reference writes there
+    // (with the basis frame's T, 120 corners disagreed); about 2 % of its corners are far
+    // off in angle (the C reference writes T = (1, 0, 0) at those).
     if assets().is_none() {
         return;
     }
@@ -129,7 +131,7 @@ fn approximate_writers_are_measured() {
         TangentMethod::MikkTSpace,
     );
     assert_eq!(bottle[0].corners, 13530);
-    assert_eq!(bottle[0].w_mismatches, 120);
+    assert_eq!(bottle[0].w_mismatches, 0);
     assert!(bottle[0].p99_deg > 10.0);
 }
 

@@ -103,10 +103,19 @@ fn mirrored_pair_seed_gets_it_wrong_as_documented() {
     assert_eq!(f.split_vertices, 0);
 }
 
+/// Our MikkTSpace or the reference port.
+fn is_mikktspace(method: TangentMethod) -> bool {
+    matches!(
+        method,
+        TangentMethod::MikkTSpace | TangentMethod::MikkTSpaceReference
+    )
+}
+
 #[test]
 fn zero_uv_area_triangle() {
     // All three UVs equal: no UV derivative. Every UV method reports the triangle and the
-    // corners fall back to the basis frame of +Z, which is (1, 0, 0, +1).
+    // corners fall back to the basis frame of +Z, which is (1, 0, 0, +1); the MikkTSpace
+    // methods keep its T with w = −1, as the C reference writes (1, 0, 0, −1) there.
     let p = primitive(
         vec![Vec3::ZERO, Vec3::X, Vec3::Y],
         vec![Vec3::Z; 3],
@@ -115,11 +124,8 @@ fn zero_uv_area_triangle() {
     );
     for method in ALL {
         let f = run(&p, method);
-        assert_eq!(
-            f.tangents,
-            vec![Vec4::new(1.0, 0.0, 0.0, 1.0); 3],
-            "{method}"
-        );
+        let w = if is_mikktspace(method) { -1.0 } else { 1.0 };
+        assert_eq!(f.tangents, vec![Vec4::new(1.0, 0.0, 0.0, w); 3], "{method}");
         if matches!(method, TangentMethod::Basis) {
             continue;
         }
@@ -175,10 +181,15 @@ fn all_degenerate_mesh_falls_back_everywhere() {
         vec![Vec2::ZERO, Vec2::X, Vec2::Y, Vec2::ONE],
         vec![0, 1, 2, 0, 2, 3, 1, 1, 1],
     );
-    let expected = tbn_core::tangents::basis::frame_from_normal(Vec3::Y);
+    let basis = tbn_core::tangents::basis::frame_from_normal(Vec3::Y);
     for method in ALL {
         let f = run(&p, method);
         assert_sane(&f, &p, &method.to_string());
+        // The MikkTSpace methods: the C reference's w where it has no frame, −1.
+        let expected = match is_mikktspace(method) {
+            true => basis.truncate().extend(-1.0),
+            false => basis,
+        };
         assert!(
             f.tangents.iter().all(|&t| t == expected),
             "{method}: {:?}",

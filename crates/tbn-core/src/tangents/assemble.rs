@@ -96,15 +96,55 @@ pub(crate) fn fill_missing(
     }
 }
 
-/// A corner's frame as the result keeps it: the method's frame [`cleaned`], or the basis
-/// frame of the vertex normal `n` (counted in the report) where there is none.
+/// What a corner gets where its method has no frame (counted in
+/// [`TangentReport::fallback_corners`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Fallback {
+    /// [`basis::frame_from_normal`] of the vertex normal.
+    Basis,
+    /// For the MikkTSpace methods, the basis frame's T with the w the C reference writes:
+    /// where it has no frame for a corner (a degenerate triangle no healthy one shares a
+    /// vertex with, a triangle whose UVs span no area) it writes its initial tangent space,
+    /// T = (1, 0, 0) with orientation "not preserving", w = −1; where a group's sum is zero
+    /// it writes a zero T with the group's w. T stays the basis frame's, which is
+    /// perpendicular to N where (1, 0, 0) need not be; w agrees with the reference.
+    MikkTSpace,
+}
+
+impl Fallback {
+    /// The fallback frame at a vertex of normal `n`, for a corner whose method gave
+    /// `unusable` (a frame `cleaned` refuses) or nothing.
+    pub(crate) fn frame(self, n: glam::Vec3, unusable: Option<Vec4>) -> Vec4 {
+        let f = basis::frame_from_normal(n);
+        match self {
+            Fallback::Basis => f,
+            Fallback::MikkTSpace => {
+                // The C reference's initial orientation is false, w = −1 (mikktspace.c,
+                // `genTangSpace` zeroes the tangent spaces before computing any).
+                let w = match unusable.map(|u| u.w) {
+                    Some(w) if w > 0.0 => 1.0,
+                    _ => -1.0,
+                };
+                f.truncate().extend(w)
+            }
+        }
+    }
+}
+
+/// A corner's frame as the result keeps it: the method's frame [`cleaned`], or the
+/// `fallback` at the vertex normal `n` (counted in the report) where there is none.
 #[inline]
-pub(crate) fn corner_frame(frame: Option<Vec4>, n: glam::Vec3, report: &mut TangentReport) -> Vec4 {
+pub(crate) fn corner_frame(
+    frame: Option<Vec4>,
+    n: glam::Vec3,
+    fallback: Fallback,
+    report: &mut TangentReport,
+) -> Vec4 {
     match frame.and_then(cleaned) {
         Some(f) => f,
         None => {
             report.fallback_corners += 1;
-            basis::frame_from_normal(n)
+            fallback.frame(n, frame)
         }
     }
 }
@@ -114,6 +154,7 @@ pub(crate) fn corner_frame(frame: Option<Vec4>, n: glam::Vec3, report: &mut Tang
 pub(crate) fn corners_from(
     input: &Prepared<'_>,
     frame_of: impl Fn(usize) -> Option<Vec4>,
+    fallback: Fallback,
     report: &mut TangentReport,
 ) -> Vec<Vec4> {
     report.position_scale_exponent = input.position_scale_exponent;
@@ -121,7 +162,7 @@ pub(crate) fn corners_from(
         .indices
         .iter()
         .enumerate()
-        .map(|(c, &v)| corner_frame(frame_of(c), input.normals[v as usize], report))
+        .map(|(c, &v)| corner_frame(frame_of(c), input.normals[v as usize], fallback, report))
         .collect()
 }
 
@@ -199,12 +240,13 @@ impl Splitter {
 
 /// Builds [`TangentFrames`] from one frame per corner (`frame_of(c)` for corner `c`, `None`
 /// where the method has none), splitting vertices whose corners disagree (bitwise, see
-/// [`Splitter`]) and replacing any missing, non-finite or zero frame by the basis
-/// fallback.
+/// [`Splitter`]) and replacing any missing, non-finite or zero frame by `fallback`.
+/// Vertices no corner names get the basis frame.
 pub(crate) fn frames_from(
     method: TangentMethod,
     input: &Prepared<'_>,
     frame_of: impl Fn(usize) -> Option<Vec4>,
+    fallback: Fallback,
     mut report: TangentReport,
 ) -> TangentFrames {
     let vertex_count = input.positions.len();
@@ -212,7 +254,12 @@ pub(crate) fn frames_from(
     let mut tangents = vec![Vec4::NAN; vertex_count];
     let mut split = Splitter::default();
     for (c, &v) in input.indices.iter().enumerate() {
-        let frame = corner_frame(frame_of(c), input.normals[v as usize], &mut report);
+        let frame = corner_frame(
+            frame_of(c),
+            input.normals[v as usize],
+            fallback,
+            &mut report,
+        );
         split.place(&mut tangents, c, v, frame);
     }
     for (v, t) in tangents[..vertex_count].iter_mut().enumerate() {

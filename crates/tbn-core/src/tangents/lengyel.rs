@@ -18,7 +18,7 @@ use std::collections::HashMap;
 
 use glam::{DVec3, Vec3, Vec4};
 
-use super::assemble::{Splitter, cleaned, corner_frame, fill_missing, finish};
+use super::assemble::{Fallback, Splitter, cleaned, corner_frame, fill_missing, finish};
 use super::face_derivatives::{FaceDerivatives, solve};
 use super::lanes;
 use super::vector::{Real, Sums, Vector, uv};
@@ -244,7 +244,7 @@ fn run<V: Vector>(
                 Some((_, d)) => frame_of(vu, side(&d)),
                 None => frame_of(vu, 0).or_else(|| frame_of(vu, 1)),
             };
-            let frame = corner_frame(frame, input.normals[vu], &mut report);
+            let frame = corner_frame(frame, input.normals[vu], Fallback::Basis, &mut report);
             split.place(&mut tangents, c, v, frame);
         }
     }

@@ -5,7 +5,8 @@
 //! Positions are passed unscaled and UVs in the v-up convention (for glTF that is
 //! (u, 1 − v), which is what Blender feeds it). Corners for which the reference produces
 //! no frame (a degenerate triangle with no healthy neighbour, a group-with-any triangle
-//! no group reached) fall back to [`super::basis::frame_from_normal`] and are counted.
+//! no group reached) fall back to the T of [`super::basis::frame_from_normal`] with
+//! w = −1, the orientation the C reference writes there, and are counted.
 //! The reference's per-triangle bookkeeping is not exposed, so the report lists only
 //! degenerate and non-finite triangles found by our own tests of the input.
 
@@ -86,6 +87,7 @@ pub(crate) fn generate(input: &Prepared<'_>) -> TangentFrames {
         TangentMethod::MikkTSpaceReference,
         input,
         |c| corners[c],
+        super::assemble::Fallback::MikkTSpace,
         report,
     )
 }

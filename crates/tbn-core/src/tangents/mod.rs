@@ -8,8 +8,9 @@
 //! Guarantees shared by every method: no panic on any input that passes
 //! [`Primitive::validate`], no NaN or infinity in the output, `|T.xyz| = 1` up to
 //! rounding and `w ∈ {−1, +1}`. Where a method cannot derive a frame (no UV derivative,
-//! degenerate or non-finite input) it falls back to [`basis::frame_from_normal`] and
-//! counts the corner in [`TangentReport::fallback_corners`].
+//! degenerate or non-finite input) it falls back to [`basis::frame_from_normal`] (the
+//! MikkTSpace methods keep its T with the w the C reference writes there, −1 where it has
+//! no frame) and counts the corner in [`TangentReport::fallback_corners`].
 
 mod assemble;
 pub mod basis;
@@ -219,7 +220,8 @@ pub struct TangentReport {
     pub zero_uv_area_triangles: Vec<u32>,
     /// Triangles with a NaN or infinity in any attribute; excluded from every sum.
     pub non_finite_triangles: Vec<u32>,
-    /// Corners whose frame came from [`basis::frame_from_normal`].
+    /// Corners the method had no frame for, given [`basis::frame_from_normal`] (by the
+    /// MikkTSpace methods its T with the C reference's w there, −1 where it has no frame).
     pub fallback_corners: usize,
     /// Vertices no triangle refers to (given the basis frame of their normal).
     pub unreferenced_vertices: usize,

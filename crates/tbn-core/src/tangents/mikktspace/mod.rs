@@ -31,8 +31,9 @@
 //!    The 180° threshold's subgroups are found in O(k) when every member lies within 60° of
 //!    the first (then every pair passes), pairwise as in the reference otherwise.
 //! 6. **Degenerate triangles** copy the frame of the first healthy corner at the same
-//!    welded vertex; what remains without a frame falls back to
-//!    [`super::basis::frame_from_normal`] and is reported.
+//!    welded vertex; what remains without a frame falls back to the T of
+//!    [`super::basis::frame_from_normal`] with w = −1, the orientation the C reference
+//!    writes where it has no frame, and is reported.
 //!
 //! The output is per corner, so a vertex whose corners land in different groups is split
 //! (never written back through the old index list, which would let the last corner win).
@@ -41,7 +42,8 @@
 //!
 //! Differences from the reference, all outside clean meshes: triangles with a NaN or
 //! infinity are excluded (the reference gives them unspecified values); a group whose sum
-//! is zero falls back to the basis frame (the reference returns a zero tangent); the
+//! is zero falls back to the basis frame with the group's w (the reference returns a zero
+//! tangent with that w); the
 //! reference's edge sort has an off-by-one (mmikk/MikkTSpace issue 5) that can leave a few
 //! edges at its largest welded vertex unpaired, which we do not reproduce.
 
@@ -51,6 +53,7 @@ mod weld;
 
 use glam::{Vec2, Vec3, Vec4};
 
+use super::assemble::Fallback;
 use super::{Prepared, TangentFrames, TangentMethod, TangentReport};
 
 pub(super) const NONE: u32 = u32::MAX;
@@ -353,6 +356,7 @@ pub(crate) fn generate(input: &Prepared<'_>) -> TangentFrames {
         TangentMethod::MikkTSpace,
         input,
         |c| solved.frame_of(c),
+        Fallback::MikkTSpace,
         report,
     )
 }
@@ -365,7 +369,12 @@ pub(crate) fn generate(input: &Prepared<'_>) -> TangentFrames {
 pub(crate) fn generate_corners(input: &Prepared<'_>) -> (Vec<Vec4>, TangentReport) {
     let solved = solve(input);
     let mut report = solved.report.clone();
-    let corners = super::corners_from(input, |c| solved.frame_of(c), &mut report);
+    let corners = super::corners_from(
+        input,
+        |c| solved.frame_of(c),
+        Fallback::MikkTSpace,
+        &mut report,
+    );
     (corners, report)
 }
 
