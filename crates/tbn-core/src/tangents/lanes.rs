@@ -184,6 +184,37 @@ fn acos_lanes(x: [f32; LANES]) -> [f32; LANES] {
 pub(crate) mod testing {
     use glam::{Vec2, Vec3};
 
+    use super::super::{Prepared, TangentFrames, TangentMethod};
+    use crate::mesh::{MeshView, UvConvention};
+
+    /// `f(seed, input)` for 40 [`awkward_mesh`]es of 9 to 90 vertices, prepared for
+    /// `method` with UVs of `convention`.
+    pub(crate) fn for_each_awkward_input(
+        method: TangentMethod,
+        convention: UvConvention,
+        mut f: impl FnMut(u64, &Prepared<'_>),
+    ) {
+        for seed in 0..40 {
+            let (p, n, uv, idx) = awkward_mesh(seed, 8 * (seed as usize % 7) + 3 + seed as usize);
+            let view = MeshView {
+                positions: &p,
+                normals: &n,
+                uvs: &uv,
+                indices: &idx,
+                uv_convention: convention,
+            };
+            f(seed, &Prepared::new(view, method, true).expect("valid"));
+        }
+    }
+
+    /// The frames' bits, for exact comparison.
+    pub(crate) fn bits(f: &TangentFrames) -> Vec<[u32; 4]> {
+        f.tangents
+            .iter()
+            .map(|t| t.to_array().map(f32::to_bits))
+            .collect()
+    }
+
     /// A mesh of `n` vertices and `3n` triangles, from `seed`: random positions, normals
     /// and UVs, with a share of zero, tiny, huge and non-unit normals, zero-UV-area
     /// triangles, repeated vertices and vertices no triangle names, so that lanes of every

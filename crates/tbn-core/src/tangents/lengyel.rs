@@ -266,38 +266,30 @@ fn run<V: Vector>(
 mod tests {
     use glam::Vec4;
 
-    use super::super::lanes::testing::awkward_mesh;
-    use super::super::{FaceWeighting, Prepared, TangentMethod};
-    use super::{run, slot_frame};
-    use crate::mesh::{MeshView, UvConvention};
+    use super::super::lanes::testing::{bits, for_each_awkward_input};
+    use super::super::{FaceWeighting, Precision, TangentMethod};
+    use super::{Slot, cleaned, run, slot_frame};
+    use crate::mesh::UvConvention;
 
     /// The f32 frames computed eight vertices at a time are the scalar code's, bit for bit,
     /// with the same split and report, on meshes where every kind of lane occurs (random
     /// UVs wind both ways, so most vertices have both orientations' slots).
     #[test]
     fn batched_frames_equal_the_scalar_frames() {
-        for seed in 0..40 {
-            let (p, n, uv, idx) = awkward_mesh(seed, 8 * (seed as usize % 7) + 3 + seed as usize);
-            let view = MeshView {
-                positions: &p,
-                normals: &n,
-                uvs: &uv,
-                indices: &idx,
-                uv_convention: UvConvention::BottomLeft,
-            };
-            let method = TangentMethod::Lengyel(FaceWeighting::Angle);
-            let input = Prepared::new(view, method, true).expect("valid");
-            let batched = super::generate(&input, FaceWeighting::Angle, super::Precision::F32);
-            let scalar = run::<glam::Vec3>(&input, FaceWeighting::Angle, |t_sums, b_sums, tag| {
+        let (angle, bl) = (FaceWeighting::Angle, UvConvention::BottomLeft);
+        for_each_awkward_input(TangentMethod::Lengyel(angle), bl, |seed, input| {
+            let batched = super::generate(input, angle, Precision::F32);
+            let scalar = run::<glam::Vec3>(input, angle, |t_sums, b_sums, tag| {
                 let mut missing = false;
                 let t = (0..t_sums.len())
                     .map(|v| {
-                        let slot = super::Slot {
+                        let slot = Slot {
                             t: t_sums[v].truncate(),
                             b: b_sums[v],
                         };
-                        let f = (tag[v] != 0).then(|| slot_frame(&slot, n[v])).flatten();
-                        f.and_then(super::cleaned).unwrap_or_else(|| {
+                        let n = input.normals[v];
+                        let f = (tag[v] != 0).then(|| slot_frame(&slot, n)).flatten();
+                        f.and_then(cleaned).unwrap_or_else(|| {
                             missing = true;
                             Vec4::NAN
                         })
@@ -305,15 +297,9 @@ mod tests {
                     .collect();
                 (t, missing)
             });
-            let bits = |f: &super::TangentFrames| -> Vec<[u32; 4]> {
-                f.tangents
-                    .iter()
-                    .map(|t| t.to_array().map(f32::to_bits))
-                    .collect()
-            };
             assert_eq!(bits(&batched), bits(&scalar), "seed {seed}");
             assert_eq!(batched.remapped, scalar.remapped, "seed {seed}");
             assert_eq!(batched.report, scalar.report, "seed {seed}");
-        }
+        });
     }
 }

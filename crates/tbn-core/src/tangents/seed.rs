@@ -114,57 +114,38 @@ mod tests {
     use glam::Vec3;
 
     use super::super::face_derivatives::solve;
-    use super::super::lanes::testing::awkward_mesh;
-    use super::super::{Precision, Prepared, TangentMethod, TangentReport};
+    use super::super::lanes::testing::{bits, for_each_awkward_input};
+    use super::super::{Precision, TangentMethod};
     use super::{frame, generate};
-    use crate::mesh::{MeshView, UvConvention};
+    use crate::mesh::UvConvention;
 
     /// The f32 frames, summed in the output's lanes and computed eight vertices at a time,
     /// are the plain scalar code's (`Vec3` sums, `frame` per vertex), bit for bit, and so
     /// is the report, on meshes where every kind of lane occurs.
     #[test]
     fn batched_frames_equal_the_scalar_frames() {
-        for seed in 0..40 {
-            let (p, n, uv, idx) = awkward_mesh(seed, 8 * (seed as usize % 7) + 3 + seed as usize);
-            let view = MeshView {
-                positions: &p,
-                normals: &n,
-                uvs: &uv,
-                indices: &idx,
-                uv_convention: UvConvention::TopLeft,
-            };
-            let input = Prepared::new(view, TangentMethod::Seed, true).expect("valid");
-            let batched = generate(&input, Precision::F32);
-            let mut sums = vec![Vec3::ZERO; p.len()];
+        for_each_awkward_input(TangentMethod::Seed, UvConvention::TopLeft, |seed, input| {
+            let batched = generate(input, Precision::F32);
+            let mut sums = vec![Vec3::ZERO; input.positions.len()];
             let mut report = batched.report.clone();
             report.fallback_corners = 0;
             report.unreferenced_vertices = 0;
-            for tri in idx.chunks_exact(3) {
+            for tri in input.indices.chunks_exact(3) {
                 let i = [0, 1, 2].map(|k| tri[k] as usize);
-                let at = |k: usize| input.positions[i[k]];
-                if let Some(d) = solve([at(0), at(1), at(2)], i.map(|v| input.uv(v).to_array())) {
+                let p = i.map(|v| input.positions[v]);
+                if let Some(d) = solve(p, i.map(|v| input.uv(v).to_array())) {
                     i.iter().for_each(|&v| sums[v] += d.dp_du);
                 }
             }
-            let scalar = super::super::frames_per_vertex(
-                TangentMethod::Seed,
-                &input,
-                |v| frame(n[v], sums[v]),
-                report,
-            );
-            let bits = |f: &super::TangentFrames| -> Vec<[u32; 4]> {
-                f.tangents
-                    .iter()
-                    .map(|t| t.to_array().map(f32::to_bits))
-                    .collect()
-            };
+            let frame_of = |v: usize| frame(input.normals[v], sums[v]);
+            let scalar =
+                super::super::frames_per_vertex(TangentMethod::Seed, input, frame_of, report);
             assert_eq!(bits(&batched), bits(&scalar), "seed {seed}");
             assert_eq!(batched.report, scalar.report, "seed {seed}");
             assert!(
-                scalar.report.fallback_corners > 0 || p.len() < 10,
+                scalar.report.fallback_corners > 0 || input.positions.len() < 10,
                 "seed {seed}: no fallback"
             );
-            let _ = TangentReport::default();
-        }
+        });
     }
 }
