@@ -102,12 +102,13 @@ pub(crate) fn fill_missing(
 pub(crate) enum Fallback {
     /// [`basis::frame_from_normal`] of the vertex normal.
     Basis,
-    /// For the MikkTSpace methods, the basis frame's T with the w the C reference writes:
+    /// For the MikkTSpace methods, the basis frame's T with the w the C reference writes
     /// where it has no frame for a corner (a degenerate triangle no healthy one shares a
-    /// vertex with, a triangle whose UVs span no area) it writes its initial tangent space,
-    /// T = (1, 0, 0) with orientation "not preserving", w = −1; where a group's sum is zero
-    /// it writes a zero T with the group's w. T stays the basis frame's, which is
-    /// perpendicular to N where (1, 0, 0) need not be; w agrees with the reference.
+    /// vertex with, a triangle whose UVs span no area): its initial tangent space, T =
+    /// (1, 0, 0) with orientation "not preserving", w = −1 (checked against mikktspace-sys
+    /// by `tbn-bench`'s `fallback_w_is_the_c_references`). A frame the method made but
+    /// `cleaned` refuses (a group whose sum is zero) keeps its own w. T stays the basis
+    /// frame's, which is perpendicular to N where (1, 0, 0) need not be.
     MikkTSpace,
 }
 

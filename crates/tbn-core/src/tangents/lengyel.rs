@@ -82,16 +82,16 @@ struct Slot<V> {
 /// map: mirror seams are rare, so most vertices need one orientation's sums).
 const OTHER: u8 = 4;
 
-/// Triangle `f`'s positions and its derivatives, or `None` for a non-finite triangle or
-/// one whose UVs span no area.
+/// Triangle `f`'s derivatives, computed as the accumulation loop computes them, or `None`
+/// for a non-finite triangle or one whose UVs span no area.
 #[inline]
-fn face<V: Vector>(input: &Prepared<'_>, f: usize) -> Option<([V; 3], FaceDerivatives<V>)> {
+fn derivatives<V: Vector>(input: &Prepared<'_>, f: usize) -> Option<FaceDerivatives<V>> {
     if !input.triangle_is_finite(f) {
         return None;
     }
     let i = &input.indices[3 * f..3 * f + 3];
     let p = [0, 1, 2].map(|k| V::from_vec3(input.positions[i[k] as usize]));
-    solve(p, [0, 1, 2].map(|k| uv::<V>(input.uv(i[k] as usize)))).map(|d| (p, d))
+    solve(p, [0, 1, 2].map(|k| uv::<V>(input.uv(i[k] as usize))))
 }
 
 /// Orientation side of a face: 0 where the UV mapping keeps it, 1 where it is mirrored.
@@ -240,8 +240,8 @@ fn run<V: Vector>(
                 continue;
             }
             let vu = v as usize;
-            let frame = match face::<V>(input, c / 3) {
-                Some((_, d)) => frame_of(vu, side(&d)),
+            let frame = match derivatives::<V>(input, c / 3) {
+                Some(d) => frame_of(vu, side(&d)),
                 None => frame_of(vu, 0).or_else(|| frame_of(vu, 1)),
             };
             let frame = corner_frame(frame, input.normals[vu], Fallback::Basis, &mut report);

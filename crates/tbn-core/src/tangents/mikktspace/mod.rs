@@ -43,9 +43,8 @@
 //! Differences from the reference, all outside clean meshes: triangles with a NaN or
 //! infinity are excluded (the reference gives them unspecified values); a group whose sum
 //! is zero falls back to the basis frame with the group's w (the reference returns a zero
-//! tangent with that w); the
-//! reference's edge sort has an off-by-one (mmikk/MikkTSpace issue 5) that can leave a few
-//! edges at its largest welded vertex unpaired, which we do not reproduce.
+//! tangent); the reference's edge sort has an off-by-one (mmikk/MikkTSpace issue 5) that
+//! can leave a few edges at its largest welded vertex unpaired, which we do not reproduce.
 
 mod evaluate;
 mod groups;
