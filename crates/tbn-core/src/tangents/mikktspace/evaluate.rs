@@ -3,16 +3,57 @@
 
 use std::sync::atomic::{AtomicU32, Ordering};
 
-use glam::{Vec3, Vec4};
+use glam::{Vec2, Vec3, Vec4};
 
-use super::{Triangle, dot, fast_acos, normalize_or_keep};
+use super::{Triangle, dot, fast_acos, normalize_or_keep, triangle_info};
 
-/// What step 5 reads.
+/// What steps 4 and 5 read: the healthy triangles' welded vertices (`tri_w[g]` for good
+/// triangle `g`), their data, and the welded vertices' positions and normals.
 pub(super) struct Geometry<'a> {
-    pub(super) tris: &'a [Triangle],
+    pub(super) tris: Tris<'a>,
     pub(super) tri_w: &'a [[u32; 3]],
     pub(super) positions: &'a [Vec3],
     pub(super) normals: &'a [Vec3],
+}
+
+/// Where [`Geometry`] finds a triangle's step-2 data.
+#[derive(Clone, Copy)]
+pub(super) enum Tris<'a> {
+    /// Computed once per triangle and kept, one entry per good triangle.
+    Stored(&'a [Triangle]),
+    /// Computed where it is read, from these v-up UVs (indexed like the positions): no
+    /// per-triangle table, at the price of computing each triangle once per corner (the
+    /// same operations on the same values, so the same bits).
+    Computed(&'a [Vec2]),
+    /// Kept for the good triangles `first..first + tris.len()` (a window a block of fans
+    /// reads), computed as [`Tris::Computed`] for the others.
+    Window {
+        first: usize,
+        tris: &'a [Triangle],
+        uvs: &'a [Vec2],
+    },
+}
+
+impl Geometry<'_> {
+    /// Good triangle `g`'s step-2 data.
+    #[inline(always)]
+    pub(super) fn triangle(&self, g: usize) -> Triangle {
+        match self.tris {
+            Tris::Stored(tris) => tris[g],
+            Tris::Computed(uvs) => self.computed(g, uvs),
+            Tris::Window { first, tris, uvs } => match tris.get(g.wrapping_sub(first)) {
+                Some(&tri) => tri,
+                None => self.computed(g, uvs),
+            },
+        }
+    }
+
+    /// Good triangle `g`'s step-2 data, computed from `uvs`.
+    #[inline(always)]
+    pub(super) fn computed(&self, g: usize, uvs: &[Vec2]) -> Triangle {
+        let w = self.tri_w[g].map(|v| v as usize);
+        triangle_info(w.map(|v| self.positions[v]), w.map(|v| uvs[v]))
+    }
 }
 
 /// One member of a group, with what the sums and the threshold need.
@@ -84,8 +125,8 @@ impl Sink<'_> {
     }
 }
 
-/// Step 5 for one group around welded vertex `v`. `members` are corner slots `3g + k`;
-/// `angles`, where given, are their corner angles (from [`edge_units`] and
+/// Step 5 for one group around welded vertex `v`. `members` are corner slots `3g + k`
+/// and `tris` their triangles' data (`tris[i]` for `members[i]`); `angles`, where given, are their corner angles (from [`edge_units`] and
 /// [`corner_angle`]) and the members are in ascending order, so the sums need no sort;
 /// `out` receives the frame (with sign `w`) of every member.
 ///
@@ -95,8 +136,11 @@ impl Sink<'_> {
 /// threshold only (nearly) opposite derivatives separate. When every member is within
 /// 60° of the first one, every pair is within 120° and passes, so the whole group is one
 /// subgroup: that common case costs O(k); otherwise pairs are tested as in the reference.
+// The group's parts, each read where it is needed.
+#[allow(clippy::too_many_arguments)]
 pub(super) fn evaluate_group(
     members: &[u32],
+    tris: &[Triangle],
     v: u32,
     w: f32,
     geo: &Geometry<'_>,
@@ -106,7 +150,7 @@ pub(super) fn evaluate_group(
 ) {
     let n = geo.normals[v as usize];
     if let Some(angles) = angles
-        && let Some(frame) = one_subgroup_sum(members, angles, n, w, geo)
+        && let Some(frame) = one_subgroup_sum(tris, angles, n, w)
     {
         out.all(members, frame);
         return;
@@ -115,15 +159,15 @@ pub(super) fn evaluate_group(
     scratch.clear();
     scratch.resize(members.len(), Member::default());
     let list = scratch.as_mut_slice();
-    for (chunk, (slots, items)) in members
+    for (chunk, ((slots, chunk_tris), items)) in members
         .chunks(LANES)
+        .zip(tris.chunks(LANES))
         .zip(list.chunks_mut(LANES))
         .enumerate()
     {
         let mut input = Lanes::<4>::default();
-        for (l, &slot) in slots.iter().enumerate() {
+        for (l, (&slot, tri)) in slots.iter().zip(chunk_tris).enumerate() {
             let (g, i) = ((slot / 3) as usize, (slot % 3) as usize);
-            let tri = &geo.tris[g];
             input.set(2, l, tri.s);
             input.set(3, l, tri.t);
             if angles.is_none() {
@@ -143,12 +187,11 @@ pub(super) fn evaluate_group(
             }
             None => terms.angle = corner_angles(n, &input.v[0], &input.v[1]),
         }
-        for (l, (&slot, item)) in slots.iter().zip(items.iter_mut()).enumerate() {
-            let g = slot / 3;
+        for (l, ((&slot, tri), item)) in slots.iter().zip(chunk_tris).zip(items).enumerate() {
             *item = Member {
-                g,
+                g: slot / 3,
                 m: (chunk * LANES + l) as u32,
-                group_with_any: geo.tris[g as usize].group_with_any,
+                group_with_any: tri.group_with_any,
                 s: terms.get(0, l),
                 t: terms.get(1, l),
                 angle: terms.angle[l],
@@ -191,24 +234,17 @@ pub(super) fn evaluate_group(
     }
 }
 
-/// [`evaluate_group`]'s common case in one pass, for members in ascending order with their
-/// corner angles: the angle-weighted sum of every member's projected s, in member order
+/// [`evaluate_group`]'s common case in one pass, for members in ascending order (`tris`:
+/// their triangles' data) with their corner angles: the angle-weighted sum of every member's projected s, in member order
 /// (the sums' order in [`sum_members`], so the same bits), provided that no member is
 /// group-with-any and every member is within 60° of the first one (the test of
 /// [`evaluate_group`]); `None` otherwise, for the general path.
-fn one_subgroup_sum(
-    members: &[u32],
-    angles: &[f32],
-    n: Vec3,
-    w: f32,
-    geo: &Geometry<'_>,
-) -> Option<Vec4> {
+fn one_subgroup_sum(tris: &[Triangle], angles: &[f32], n: Vec3, w: f32) -> Option<Vec4> {
     let mut acc = Vec3::ZERO;
     let (mut fs, mut ft) = (Vec3::ZERO, Vec3::ZERO);
-    for (chunk, (slots, angles)) in members.chunks(LANES).zip(angles.chunks(LANES)).enumerate() {
+    for (chunk, (tris, angles)) in tris.chunks(LANES).zip(angles.chunks(LANES)).enumerate() {
         let mut input = Lanes::<2>::default();
-        for (l, &slot) in slots.iter().enumerate() {
-            let tri = &geo.tris[(slot / 3) as usize];
+        for (l, tri) in tris.iter().enumerate() {
             if tri.group_with_any {
                 return None;
             }
@@ -250,12 +286,12 @@ pub(super) fn sum_members(list: &[Member], w: f32, keep: impl Fn(&Member) -> boo
 pub(super) const THRESHOLD: f32 = -1.0;
 
 /// Members computed at once by [`corner_terms`].
-const LANES: usize = 8;
+pub(super) const LANES: usize = 8;
 
 /// Up to [`LANES`] members' vectors, component-major (`v[vector][axis][lane]`), so that
 /// each operation runs over contiguous lanes and the compiler can vectorise it.
-struct Lanes<const N: usize> {
-    v: [[[f32; LANES]; 3]; N],
+pub(super) struct Lanes<const N: usize> {
+    pub(super) v: [[[f32; LANES]; 3]; N],
 }
 
 impl<const N: usize> Default for Lanes<N> {
@@ -268,14 +304,14 @@ impl<const N: usize> Default for Lanes<N> {
 
 impl<const N: usize> Lanes<N> {
     #[inline]
-    fn set(&mut self, vector: usize, lane: usize, x: Vec3) {
+    pub(super) fn set(&mut self, vector: usize, lane: usize, x: Vec3) {
         for (axis, c) in x.to_array().into_iter().enumerate() {
             self.v[vector][axis][lane] = c;
         }
     }
 
     #[inline]
-    fn get(&self, vector: usize, lane: usize) -> Vec3 {
+    pub(super) fn get(&self, vector: usize, lane: usize) -> Vec3 {
         let v = &self.v[vector];
         Vec3::new(v[0][lane], v[1][lane], v[2][lane])
     }
@@ -296,7 +332,7 @@ impl Terms {
     }
 }
 
-type Lane3 = [[f32; LANES]; 3];
+pub(super) type Lane3 = [[f32; LANES]; 3];
 
 // The lane helpers below are plain loops over fixed-size arrays: `std::array::from_fn`'s
 // closures are not reliably inlined, and where they are not the lanes do not vectorise.
@@ -359,7 +395,7 @@ fn acos_l(x: &[f32; LANES]) -> [f32; LANES] {
 /// triangles' `s` and `t`, for the vertex normal `n`: exactly the scalar operations of
 /// the reference, lane by lane, so the same bits.
 #[inline]
-fn st_terms(n: Vec3, s: &Lane3, t: &Lane3) -> Lanes<2> {
+pub(super) fn st_terms(n: Vec3, s: &Lane3, t: &Lane3) -> Lanes<2> {
     Lanes {
         v: [normalize_l(&project_l(s, n)), project_l(t, n)],
     }

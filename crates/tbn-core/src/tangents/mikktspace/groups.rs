@@ -6,7 +6,7 @@ use std::sync::atomic::{AtomicU32, Ordering};
 
 use glam::{Vec3, Vec4};
 
-use super::evaluate::{Geometry, Member, Sink, corner_angle, edge_units, evaluate_group};
+use super::evaluate::{Geometry, Member, Sink, Tris, corner_angle, edge_units, evaluate_group};
 use super::{NONE, Triangle};
 
 /// Step 3 over all edges: each corner slot's neighbour triangle across its edge (edge k
@@ -139,7 +139,7 @@ pub(super) fn groups_in_triangle_order(
     let (groups, member_of) = flood(&neighbour, tri_w, tris);
     drop(neighbour);
     let geometry = Geometry {
-        tris: &*tris,
+        tris: Tris::Stored(tris),
         tri_w,
         positions,
         normals,
@@ -163,11 +163,20 @@ fn evaluate_groups(groups: &Groups, geometry: &Geometry<'_>) -> Vec<Vec4> {
         slices.push(head);
         rest = tail;
     }
-    let run = |scratch: &mut Vec<Member>, (id, out): (usize, &mut &mut [Vec4])| {
+    type Scratch = (Vec<Member>, Vec<Triangle>);
+    let run = |(scratch, tris): &mut Scratch, (id, out): (usize, &mut &mut [Vec4])| {
         let range = groups.start[id] as usize..groups.start[id + 1] as usize;
         let w = if groups.orientation[id] { 1.0 } else { -1.0 };
+        let members = &groups.members[range];
+        tris.clear();
+        tris.extend(
+            members
+                .iter()
+                .map(|&slot| geometry.triangle((slot / 3) as usize)),
+        );
         evaluate_group(
-            &groups.members[range],
+            members,
+            tris,
             groups.vertex[id],
             w,
             geometry,
@@ -183,11 +192,11 @@ fn evaluate_groups(groups: &Groups, geometry: &Geometry<'_>) -> Vec<Vec4> {
             .par_iter_mut()
             .enumerate()
             .with_min_len(1024)
-            .for_each_init(Vec::new, run);
+            .for_each_init(Scratch::default, run);
     }
     #[cfg(not(feature = "parallel"))]
     {
-        let mut scratch = Vec::new();
+        let mut scratch = Scratch::default();
         slices
             .iter_mut()
             .enumerate()
@@ -218,7 +227,7 @@ pub(super) fn groups_per_fan(
 ) -> Frames {
     let vcount = start.len() - 1;
     let geometry = Geometry {
-        tris,
+        tris: Tris::Stored(tris),
         tri_w,
         positions,
         normals,
@@ -248,7 +257,8 @@ pub(super) fn groups_per_fan(
                 member_of: &member_of,
                 frames: &mut block.frames,
             };
-            fan(
+            // No group-with-any triangles come here (see the caller).
+            let _ = fan(
                 v as u32,
                 &mut block.slots[range],
                 sink,
@@ -320,10 +330,18 @@ pub(super) struct FanScratch {
     original: Vec<u32>,
     starts: Vec<usize>,
     members: Vec<Member>,
+    /// Per member, its triangle's data; and the same reordered with the slots.
+    tris: Vec<Triangle>,
+    ordered_tris: Vec<Triangle>,
 }
+
+/// A fan met a group-with-any triangle, which only [`groups_in_triangle_order`] handles.
+#[derive(Debug)]
+pub(super) struct GroupWithAny;
 
 /// One vertex fan: `slots` are the good corner slots at welded vertex `v` in ascending
 /// order; on return they are reordered group by group and `out` holds their frames.
+/// Fails, leaving `out` unwritten, where one of the triangles is group-with-any.
 pub(super) fn fan(
     v: u32,
     slots: &mut [u32],
@@ -331,18 +349,23 @@ pub(super) fn fan(
     geo: &Geometry<'_>,
     s: &mut FanScratch,
     small: usize,
-) {
+) -> Result<(), GroupWithAny> {
     let k = slots.len();
     if k == 0 {
-        return;
+        return Ok(());
     }
     if k <= small.min(SMALL_FAN) {
-        small_fan(v, slots, out, geo, s);
-        return;
+        return small_fan(v, slots, out, geo, s);
     }
     s.edges.clear();
+    s.tris.clear();
     for (m, &slot) in slots.iter().enumerate() {
         let (g, i) = ((slot / 3) as usize, (slot % 3) as usize);
+        let tri = geo.triangle(g);
+        if tri.group_with_any {
+            return Err(GroupWithAny);
+        }
+        s.tris.push(tri);
         let w = geo.tri_w[g];
         // Edge i runs v → w[i+1]; edge i+2 runs w[i+2] → v.
         s.edges
@@ -384,7 +407,7 @@ pub(super) fn fan(
         if s.group_of[m] != NONE {
             continue;
         }
-        let orientation = geo.tris[(slots[m] / 3) as usize].orientation_preserving;
+        let orientation = s.tris[m].orientation_preserving;
         s.starts.push(s.ordered.len());
         s.group_of[m] = group;
         s.ordered.push(m as u32);
@@ -393,9 +416,7 @@ pub(super) fn fan(
             .extend(s.across[m].iter().copied().filter(|&n| n != NONE));
         while let Some(n) = s.stack.pop() {
             let n = n as usize;
-            if s.group_of[n] != NONE
-                || geo.tris[(slots[n] / 3) as usize].orientation_preserving != orientation
-            {
+            if s.group_of[n] != NONE || s.tris[n].orientation_preserving != orientation {
                 continue;
             }
             s.group_of[n] = group;
@@ -409,19 +430,27 @@ pub(super) fn fan(
     // Reorder the slots group by group and evaluate each group.
     s.original.clear();
     s.original.extend_from_slice(slots);
+    s.ordered_tris.clear();
     for (dst, &m) in slots.iter_mut().zip(&s.ordered) {
         *dst = s.original[m as usize];
+        s.ordered_tris.push(s.tris[m as usize]);
     }
     let bounds = s.starts.iter().copied();
-    evaluate_fan_groups(v, slots, bounds, geo, &mut s.members, None, out);
+    let tris = &s.ordered_tris;
+    evaluate_fan_groups(v, slots, tris, bounds, geo, &mut s.members, None, out);
+    Ok(())
 }
 
-/// Step 5 for each group of a fan: group `i` is `slots[bounds[i]..bounds[i + 1]]`, with
-/// the orientation of its first member's triangle as w; `angles`, where given, are the
-/// slots' corner angles and each group's slots ascend (see [`evaluate_group`]).
+/// Step 5 for each group of a fan: group `i` is `slots[bounds[i]..bounds[i + 1]]`
+/// (`tris`: their triangles' data), with the orientation of its first member's triangle as
+/// w; `angles`, where given, are the slots' corner angles and each group's slots ascend
+/// (see [`evaluate_group`]).
+// The fan's parts, each read where it is needed.
+#[allow(clippy::too_many_arguments)]
 fn evaluate_fan_groups(
     v: u32,
     slots: &[u32],
+    tris: &[Triangle],
     bounds: impl Iterator<Item = usize>,
     geo: &Geometry<'_>,
     scratch: &mut Vec<Member>,
@@ -431,13 +460,23 @@ fn evaluate_fan_groups(
     let mut bounds = bounds.peekable();
     while let (Some(a), Some(&b)) = (bounds.next(), bounds.peek()) {
         let members = &slots[a..b];
-        let w = if geo.tris[(members[0] / 3) as usize].orientation_preserving {
+        let w = if tris[a].orientation_preserving {
             1.0
         } else {
             -1.0
         };
         let angles = angles.map(|angles| &angles[a..b]);
-        evaluate_group(members, v, w, geo, scratch, angles, out.range(a..b));
+        let group_tris = &tris[a..b];
+        evaluate_group(
+            members,
+            group_tris,
+            v,
+            w,
+            geo,
+            scratch,
+            angles,
+            out.range(a..b),
+        );
     }
 }
 
@@ -454,18 +493,29 @@ pub(super) const SMALL_FAN: usize = 32;
 /// members `b > a` for the opposite edge of the same key is that rule without the sort.
 /// Groups are then listed with their members in ascending slot order, which is the
 /// triangle order the sums need, so [`evaluate_group`] does not sort.
-fn small_fan(v: u32, slots: &mut [u32], out: Sink<'_>, geo: &Geometry<'_>, s: &mut FanScratch) {
+fn small_fan(
+    v: u32,
+    slots: &mut [u32],
+    out: Sink<'_>,
+    geo: &Geometry<'_>,
+    s: &mut FanScratch,
+) -> Result<(), GroupWithAny> {
     let k = slots.len();
     debug_assert!(k <= SMALL_FAN);
     let mut out_x = [0u32; SMALL_FAN];
     let mut in_x = [0u32; SMALL_FAN];
     let mut positive = [false; SMALL_FAN];
+    let mut tris = [Triangle::default(); SMALL_FAN];
     for (m, &slot) in slots.iter().enumerate() {
         let (g, i) = ((slot / 3) as usize, (slot % 3) as usize);
         let w = geo.tri_w[g];
         out_x[m] = w[(i + 1) % 3];
         in_x[m] = w[(i + 2) % 3];
-        positive[m] = geo.tris[g].orientation_preserving;
+        tris[m] = geo.triangle(g);
+        if tris[m].group_with_any {
+            return Err(GroupWithAny);
+        }
+        positive[m] = tris[m].orientation_preserving;
     }
     // across[m] = [member across m's outgoing edge, member across its incoming edge].
     let mut across = [[NONE; 2]; SMALL_FAN];
@@ -552,14 +602,18 @@ fn small_fan(v: u32, slots: &mut [u32], out: Sink<'_>, geo: &Geometry<'_>, s: &m
     let mut original = [0u32; SMALL_FAN];
     original[..k].copy_from_slice(slots);
     let mut angles = [0.0f32; SMALL_FAN];
+    let mut ordered_tris = [Triangle::default(); SMALL_FAN];
     for m in 0..k {
         let g = group_of[m] as usize;
         let at = fill[g] as usize;
         slots[at] = original[m];
+        ordered_tris[at] = tris[m];
         angles[at] = corner_angle(units[out_e[m] as usize], units[in_e[m] as usize]);
         fill[g] += 1;
     }
     let bounds = sizes[..=groups].iter().map(|&b| b as usize);
     let angles = Some(&angles[..k]);
-    evaluate_fan_groups(v, slots, bounds, geo, &mut s.members, angles, out);
+    let tris = &ordered_tris[..k];
+    evaluate_fan_groups(v, slots, tris, bounds, geo, &mut s.members, angles, out);
+    Ok(())
 }

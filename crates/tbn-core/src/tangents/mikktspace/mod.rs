@@ -7,9 +7,10 @@
 //! ([`fast_acos`]) instead of the C library's f64 acos, moving results by about 10⁻⁵° —
 //! while the data layout does not:
 //!
-//! 1. **Weld** corners whose position, normal and UV are bit-identical (−0 = +0), with an
-//!    open-addressing hash over the vertices instead of the reference's recursive
-//!    bucket split. A welded vertex is named by its lowest original index.
+//! 1. **Weld** corners whose position, normal and UV are bit-identical (−0 = +0), with
+//!    open-addressing hashes over partitions of the vertices (split by hash, each small
+//!    enough for its table to stay in cache) instead of the reference's recursive bucket
+//!    split. A welded vertex is named by its lowest original index.
 //! 2. **Triangle info** (in parallel): a triangle is *degenerate* when two of its positions
 //!    are equal; otherwise its first-order derivatives `s = ∂P/∂u`, `t = ∂P/∂v` are signed
 //!    by the UV orientation, and it is *group-with-any* when its UV area or a derivative's
@@ -35,6 +36,11 @@
 //!    [`super::basis::frame_from_normal`] with w = −1, the orientation the C reference
 //!    writes where it has no frame, and is reported.
 //!
+//! A *clean* mesh (all finite, nothing welds, no degenerate or group-with-any triangle:
+//! most meshes) takes the direct path (`direct`), which keeps no per-triangle table,
+//! solves each fan alone and writes each vertex's frame straight into the result, with
+//! the same bits as the general path described above.
+//!
 //! The output is per corner, so a vertex whose corners land in different groups is split
 //! (never written back through the old index list, which would let the last corner win).
 //! w = +1 where the group is orientation-preserving in the v-up UV convention; that is
@@ -46,6 +52,7 @@
 //! tangent); the reference's edge sort has an off-by-one (mmikk/MikkTSpace issue 5) that
 //! can leave a few edges at its largest welded vertex unpaired, which we do not reproduce.
 
+mod direct;
 mod evaluate;
 mod groups;
 mod weld;
@@ -347,8 +354,14 @@ fn solve_with<'a>(input: &'a Prepared<'a>, small_fan: usize) -> Solved<'a> {
     }
 }
 
-/// Runs the method. See the module documentation.
+/// Runs the method. See the module documentation: a clean mesh takes the direct path
+/// (`direct`), any other the general one; both give the same bits.
 pub(crate) fn generate(input: &Prepared<'_>) -> TangentFrames {
+    direct::generate(input, groups::SMALL_FAN).unwrap_or_else(|| generate_general(input))
+}
+
+/// [`generate`] on the general path, for any mesh.
+fn generate_general(input: &Prepared<'_>) -> TangentFrames {
     let solved = solve(input);
     let report = solved.report.clone();
     super::frames_from(
@@ -389,7 +402,7 @@ mod tests {
     /// A disc of `n` triangles around one centre vertex (a fan of `n` corners there), its
     /// UVs mirrored on every third sector so the fan holds several groups of both
     /// orientations, and one extra triangle on the edge to vertex 1 (a non-manifold edge).
-    fn disc(n: usize) -> (Vec<Vec3>, Vec<Vec3>, Vec<Vec2>, Vec<u32>) {
+    pub(super) fn disc(n: usize) -> (Vec<Vec3>, Vec<Vec3>, Vec<Vec2>, Vec<u32>) {
         let mut p = vec![Vec3::ZERO];
         let mut uv = vec![Vec2::splat(0.5)];
         for i in 0..n {

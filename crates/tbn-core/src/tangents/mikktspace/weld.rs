@@ -10,41 +10,257 @@ pub(super) fn key_bits(x: f32) -> u32 {
     if x == 0.0 { 0 } else { x.to_bits() }
 }
 
+/// The vertices' attributes, keyed by their bits (see [`key_bits`]).
+struct Keys<'a> {
+    positions: &'a [Vec3],
+    normals: &'a [Vec3],
+    uvs: &'a [Vec2],
+}
+
+impl Keys<'_> {
+    #[inline(always)]
+    fn key(&self, v: usize) -> [u32; 8] {
+        let (p, q, t) = (self.positions[v], self.normals[v], self.uvs[v]);
+        [p.x, p.y, p.z, q.x, q.y, q.z, t.x, t.y].map(key_bits)
+    }
+
+    /// A 64-bit hash of vertex `v`'s key: eight independent multiplies by odd constants,
+    /// summed, then a finaliser (the words mix without a serial chain of multiplies).
+    #[inline(always)]
+    fn hash(&self, v: usize) -> u64 {
+        const M: [u64; 8] = [
+            0x9E37_79B9_7F4A_7C15,
+            0xC2B2_AE3D_27D4_EB4F,
+            0x1656_67B1_9E37_79F9,
+            0x85EB_CA77_C2B2_AE63,
+            0x27D4_EB2F_1656_67C5,
+            0xFF51_AFD7_ED55_8CCD,
+            0xC4CE_B9FE_1A85_EC53,
+            0xD6E8_FEB8_6659_FD93,
+        ];
+        let mut h = 0u64;
+        for (w, m) in self.key(v).iter().zip(M) {
+            h = h.wrapping_add((u64::from(*w) ^ (m >> 32)).wrapping_mul(m));
+        }
+        h ^= h >> 31;
+        h = h.wrapping_mul(0xFF51_AFD7_ED55_8CCD);
+        h ^ (h >> 29)
+    }
+}
+
+/// The vertices split into partitions by the top bits of their hash (a stable counting
+/// sort, so each partition lists its vertices in ascending order), small enough that each
+/// partition's hash table stays in cache: partition `p` is
+/// `order[start[p]..start[p + 1]]`, and `hashes[v]` is vertex `v`'s hash's low half.
+struct Partitions {
+    start: Vec<u32>,
+    order: Vec<u32>,
+    hashes: Vec<u32>,
+}
+
+/// Vertices per partition, about (a power of two).
+const PARTITION: usize = 4096;
+
+fn partition(keys: &Keys<'_>) -> Partitions {
+    let n = keys.positions.len();
+    let bits = (n / PARTITION).max(1).next_power_of_two().trailing_zeros();
+    let parts = 1usize << bits;
+    let full: Vec<u64> = (0..n).map(|v| keys.hash(v)).collect();
+    let part_of = |h: u64| {
+        if bits == 0 {
+            0
+        } else {
+            (h >> (64 - bits)) as usize
+        }
+    };
+    let mut start = vec![0u32; parts + 2];
+    for &h in &full {
+        start[part_of(h) + 2] += 1;
+    }
+    for p in 2..parts + 2 {
+        start[p] += start[p - 1];
+    }
+    let mut order = vec![0u32; n];
+    for (v, &h) in full.iter().enumerate() {
+        let at = &mut start[part_of(h) + 1];
+        order[*at as usize] = v as u32;
+        *at += 1;
+    }
+    start.pop();
+    let hashes = full.into_iter().map(|h| h as u32).collect();
+    Partitions {
+        start,
+        order,
+        hashes,
+    }
+}
+
+/// Welds partition `vertices` (ascending, all with the same top hash bits): `rep(i, r)`
+/// gets, for its `i`-th vertex, the lowest vertex with the same key (itself when it is
+/// the first); stops, returning false, when `rep` does.
+fn weld_partition(
+    keys: &Keys<'_>,
+    hashes: &[u32],
+    vertices: &[u32],
+    table: &mut Vec<u32>,
+    mut rep: impl FnMut(usize, u32) -> bool,
+) -> bool {
+    let capacity = (2 * vertices.len()).next_power_of_two().max(16);
+    let mask = capacity - 1;
+    table.clear();
+    table.resize(capacity, NONE);
+    for (i, &v) in vertices.iter().enumerate() {
+        let h = hashes[v as usize];
+        let mut slot = h as usize & mask;
+        let found = loop {
+            let e = table[slot];
+            if e == NONE {
+                table[slot] = v;
+                break v;
+            }
+            if hashes[e as usize] == h && keys.key(e as usize) == keys.key(v as usize) {
+                break e;
+            }
+            slot = (slot + 1) & mask;
+        };
+        if !rep(i, found) {
+            return false;
+        }
+    }
+    true
+}
+
+/// Whether `run(table, vertices)` holds for every partition (run in parallel, each thread
+/// with its own table).
+fn all_partitions(
+    parts: &Partitions,
+    run: impl Fn(&mut Vec<u32>, &[u32]) -> bool + Sync + Send,
+) -> bool {
+    let range = |p: usize| &parts.order[parts.start[p] as usize..parts.start[p + 1] as usize];
+    let count = parts.start.len() - 1;
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        (0..count)
+            .into_par_iter()
+            .map_init(Vec::new, |table, p| run(table, range(p)))
+            .all(|ok| ok)
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        let mut table = Vec::new();
+        (0..count).all(|p| run(&mut table, range(p)))
+    }
+}
+
 /// Welds vertices with bit-identical (position, normal, uv); returns for every vertex the
 /// lowest vertex index with the same data.
 pub(super) fn weld(positions: &[Vec3], normals: &[Vec3], uvs: &[Vec2]) -> Vec<u32> {
-    let n = positions.len();
-    let key = |v: usize| -> [u32; 8] {
-        let p = positions[v];
-        let q = normals[v];
-        let t = uvs[v];
-        [p.x, p.y, p.z, q.x, q.y, q.z, t.x, t.y].map(key_bits)
+    let keys = Keys {
+        positions,
+        normals,
+        uvs,
     };
-    let capacity = (2 * n).next_power_of_two().max(16);
-    let mask = capacity - 1;
-    let mut table = vec![NONE; capacity];
-    let mut welded = Vec::with_capacity(n);
-    for v in 0..n {
-        let k = key(v);
-        let mut h: u64 = 0x9E37_79B9_7F4A_7C15;
-        for w in k {
-            h = (h ^ u64::from(w)).wrapping_mul(0xFF51_AFD7_ED55_8CCD);
-            h ^= h >> 29;
-        }
-        let mut slot = (h as usize) & mask;
-        loop {
-            let e = table[slot];
-            if e == NONE {
-                table[slot] = v as u32;
-                welded.push(v as u32);
-                break;
-            }
-            if key(e as usize) == k {
-                welded.push(e);
-                break;
-            }
-            slot = (slot + 1) & mask;
-        }
+    let parts = partition(&keys);
+    // Equal keys have equal hashes, so each class lies in one partition.
+    let mut welded = vec![NONE; positions.len()];
+    let mut table = Vec::new();
+    for p in 0..parts.start.len() - 1 {
+        let vertices = &parts.order[parts.start[p] as usize..parts.start[p + 1] as usize];
+        weld_partition(&keys, &parts.hashes, vertices, &mut table, |i, r| {
+            welded[vertices[i] as usize] = r;
+            true
+        });
     }
     welded
+}
+
+/// Whether no two vertices weld, i.e. [`weld`] would return every vertex itself (each
+/// partition stops at its first vertex that welds with an earlier one).
+pub(super) fn all_distinct(positions: &[Vec3], normals: &[Vec3], uvs: &[Vec2]) -> bool {
+    let keys = Keys {
+        positions,
+        normals,
+        uvs,
+    };
+    let parts = partition(&keys);
+    all_partitions(&parts, |table, vertices| {
+        weld_partition(&keys, &parts.hashes, vertices, table, |i, r| {
+            r == vertices[i]
+        })
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Vertices weld exactly when all eight components are equal, −0 with +0; the lowest
+    /// index names each class.
+    #[test]
+    fn welds_bit_identical_vertices_to_the_lowest_index() {
+        let p = [
+            Vec3::new(0.0, 1.0, 2.0),
+            Vec3::new(-0.0, 1.0, 2.0),
+            Vec3::new(0.0, 1.0, 2.0),
+            Vec3::new(0.0, 1.0, 2.0),
+            Vec3::new(0.0, 1.0, 2.0),
+        ];
+        let n = [Vec3::Z, Vec3::Z, Vec3::Z, Vec3::Y, Vec3::Z];
+        let uv = [
+            Vec2::ZERO,
+            Vec2::ZERO,
+            Vec2::new(0.0, 1e-45),
+            Vec2::ZERO,
+            Vec2::new(-0.0, 0.0),
+        ];
+        assert_eq!(weld(&p, &n, &uv), [0, 0, 2, 3, 0]);
+        assert!(!all_distinct(&p, &n, &uv));
+        assert!(all_distinct(&p[2..4], &n[2..4], &uv[2..4]));
+    }
+
+    /// Across many partitions, [`weld`] names each vertex's first equal vertex, as a plain
+    /// map of keys does, and [`all_distinct`] says whether any welds.
+    #[test]
+    fn weld_equals_a_map_of_keys() {
+        let mut s = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            s
+        };
+        for (n, dup_every) in [(20_000usize, 7u64), (9_000, 0), (50, 3)] {
+            let (mut p, mut q, mut t): (Vec<Vec3>, Vec<Vec3>, Vec<Vec2>) = Default::default();
+            for v in 0..n {
+                let r = next();
+                if dup_every > 0 && v > 0 && r % dup_every == 0 {
+                    let e = (next() % v as u64) as usize;
+                    // A −0 in place of +0 still welds.
+                    let flip = |x: f32| if x == 0.0 { -x } else { x };
+                    p.push(p[e].map(flip));
+                    q.push(q[e]);
+                    t.push(t[e]);
+                    continue;
+                }
+                let f = |r: u64| ((r >> 40) % 5) as f32 * 0.5;
+                p.push(Vec3::new(f(r), f(next()), f(next())));
+                q.push(Vec3::new(f(next()), 0.0, 1.0));
+                t.push(Vec2::new(f(next()), f(next())));
+            }
+            let mut first = std::collections::HashMap::new();
+            let expected: Vec<u32> = (0..n)
+                .map(|v| {
+                    let key = [
+                        p[v].x, p[v].y, p[v].z, q[v].x, q[v].y, q[v].z, t[v].x, t[v].y,
+                    ]
+                    .map(key_bits);
+                    *first.entry(key).or_insert(v as u32)
+                })
+                .collect();
+            assert_eq!(weld(&p, &q, &t), expected, "{n} vertices");
+            let distinct = expected.iter().enumerate().all(|(v, &e)| e == v as u32);
+            assert_eq!(all_distinct(&p, &q, &t), distinct, "{n} vertices");
+        }
+    }
 }

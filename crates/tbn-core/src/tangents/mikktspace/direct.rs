@@ -1,0 +1,561 @@
+//! The direct path: steps 2–6 for a *clean* mesh, with no per-triangle table and no
+//! per-corner table but the vertex buckets, writing each vertex's frame straight into the
+//! result.
+//!
+//! A mesh is clean when every attribute is finite, no two vertices weld (so a welded
+//! vertex is its own vertex and every triangle is a good triangle), no triangle is
+//! degenerate and none is group-with-any. Then step 6 has nothing to do, and the groups
+//! of a fan do not depend on any other fan, so each fan is solved alone
+//! ([`groups::fan`]), with its triangles' step-2 data computed where they are read
+//! ([`Tris::Computed`]). A fan whose corners all get the same frame (almost every fan)
+//! writes it to its vertex; the corners of the others are placed afterwards, in corner
+//! order, by the same [`Splitter`] the general path uses. The result is the general
+//! path's bit for bit (its tests check it); a mesh that is not clean returns `None`, and
+//! the general path runs. Group-with-any triangles are found only while the fans run.
+//!
+//! Memory, beyond the result: the vertex buckets (4 bytes a corner and a vertex) and,
+//! while it runs, the weld's hash table.
+
+use glam::Vec4;
+
+use super::super::assemble::{Fallback, Splitter, cleaned, corner_frame, finish};
+use super::super::{Prepared, TangentFrames, TangentMethod, TangentReport, basis};
+use glam::Vec3;
+
+use super::evaluate::{
+    Geometry, LANES, Lanes, Sink, Tris, corner_angle, edge_units, st_terms, within_60,
+};
+use super::groups::{self, FanScratch, GroupWithAny};
+use super::weld;
+use super::{NONE, Triangle, dot, normalize_or_keep};
+
+/// Vertices per block of the parallel fan pass.
+const BLOCK: usize = 2048;
+
+/// What a block of fans leaves for the serial end: the corners of its vertices whose
+/// corners disagree, with their cleaned frames, and its fallback count.
+#[derive(Default)]
+struct BlockOut {
+    disagreeing: Vec<(u32, Vec4)>,
+    fallback_corners: usize,
+}
+
+/// Runs the method on a clean mesh (see the module documentation); `None` otherwise.
+pub(super) fn generate(input: &Prepared<'_>, small_fan: usize) -> Option<TangentFrames> {
+    let positions = &*input.positions;
+    let normals = input.normals;
+    let uvs = &*input.uvs;
+    let indices = input.indices;
+    if !input.all_finite || !weld::all_distinct(positions, normals, uvs) {
+        return None;
+    }
+    let (tri_w, rest) = indices.as_chunks::<3>();
+    debug_assert!(rest.is_empty());
+    let vertex_count = positions.len();
+    let (start, mut corner_of) = buckets(tri_w, positions, vertex_count)?;
+    let geometry = Geometry {
+        tris: Tris::Computed(uvs),
+        tri_w,
+        positions,
+        normals,
+    };
+    // A NaN marks a vertex whose frame the fan pass did not write: no corner names it, or
+    // its corners disagree (they are placed below).
+    let mut tangents = vec![Vec4::NAN; vertex_count];
+    let mut blocks: Vec<(usize, &mut [Vec4], &mut [u32])> = Vec::new();
+    let mut slots_rest = corner_of.as_mut_slice();
+    for (b, out) in tangents.chunks_mut(BLOCK).enumerate() {
+        let v0 = b * BLOCK;
+        let len = (start[v0 + out.len()] - start[v0]) as usize;
+        let (slots, rest) = std::mem::take(&mut slots_rest).split_at_mut(len);
+        blocks.push((v0, out, slots));
+        slots_rest = rest;
+    }
+    let run = |scratch: &mut Scratch, (v0, out, slots): &mut (usize, &mut [Vec4], &mut [u32])| {
+        block(*v0, out, slots, &start, &geometry, uvs, scratch, small_fan)
+    };
+    #[cfg(feature = "parallel")]
+    let outs: Vec<Option<BlockOut>> = {
+        use rayon::prelude::*;
+        blocks
+            .par_iter_mut()
+            .map_init(Scratch::default, run)
+            .collect()
+    };
+    #[cfg(not(feature = "parallel"))]
+    let outs: Vec<Option<BlockOut>> = {
+        let mut scratch = Scratch::default();
+        blocks.iter_mut().map(|b| run(&mut scratch, b)).collect()
+    };
+    drop(blocks);
+    drop(corner_of);
+    drop(start);
+    let outs = outs.into_iter().collect::<Option<Vec<BlockOut>>>()?;
+    let mut report = TangentReport {
+        fallback_corners: outs.iter().map(|o| o.fallback_corners).sum(),
+        ..TangentReport::default()
+    };
+    let mut disagreeing: Vec<(u32, Vec4)> = outs.into_iter().flat_map(|o| o.disagreeing).collect();
+    disagreeing.sort_unstable_by_key(|&(c, _)| c);
+    let mut split = Splitter::default();
+    for (c, frame) in disagreeing {
+        split.place(&mut tangents, c as usize, indices[c as usize], frame);
+    }
+    for (v, t) in tangents.iter_mut().enumerate() {
+        if t.x.is_nan() {
+            report.unreferenced_vertices += 1;
+            *t = basis::frame_from_normal(normals[v]);
+        }
+    }
+    Some(finish(
+        TangentMethod::MikkTSpace,
+        input,
+        tangents,
+        split,
+        report,
+    ))
+}
+
+/// The corners bucketed by vertex, in ascending order within each bucket (a counting
+/// sort): bucket `v` is `corner_of[start[v]..start[v + 1]]`. `None` where a triangle is
+/// degenerate (two equal positions).
+fn buckets(
+    tri_w: &[[u32; 3]],
+    positions: &[glam::Vec3],
+    vertex_count: usize,
+) -> Option<(Vec<u32>, Vec<u32>)> {
+    // Counted two places up, so that filling moves each bucket's start one place down
+    // onto its own entry: no second array of fill positions.
+    let mut start = vec![0u32; vertex_count + 2];
+    for w in tri_w {
+        let [a, b, c] = w.map(|v| positions[v as usize]);
+        if a == b || b == c || c == a {
+            return None;
+        }
+        for &v in w {
+            start[v as usize + 2] += 1;
+        }
+    }
+    for v in 2..vertex_count + 2 {
+        start[v] += start[v - 1];
+    }
+    let mut corner_of = vec![0u32; 3 * tri_w.len()];
+    for (c, &v) in tri_w.as_flattened().iter().enumerate() {
+        let at = &mut start[v as usize + 1];
+        corner_of[*at as usize] = c as u32;
+        *at += 1;
+    }
+    start.pop();
+    Some((start, corner_of))
+}
+
+/// Reusable buffers of [`block`].
+#[derive(Default)]
+struct Scratch {
+    fan: FanScratch,
+    frames: Vec<Vec4>,
+    window: Vec<Triangle>,
+}
+
+/// The fans of vertices `v0..v0 + out.len()`: `slots` are their buckets (from `start`,
+/// offset by the block's first), `out` their frames; `geometry`'s triangles are computed
+/// from `uvs`. `None` where a fan met a group-with-any triangle.
+// The block's parts, each read where it is needed.
+#[allow(clippy::too_many_arguments)]
+fn block(
+    v0: usize,
+    out: &mut [Vec4],
+    slots: &mut [u32],
+    start: &[u32],
+    geometry: &Geometry<'_>,
+    uvs: &[glam::Vec2],
+    s: &mut Scratch,
+    small_fan: usize,
+) -> Option<BlockOut> {
+    let mut result = BlockOut::default();
+    let base = start[v0] as usize;
+    // The triangles the block reads, computed once each where they lie close together
+    // (they do in meshes with any locality: a triangle's three corners are mostly in one
+    // block), not once per corner.
+    let (lo, hi) = slots
+        .iter()
+        .fold((u32::MAX, 0), |(lo, hi), &c| (lo.min(c / 3), hi.max(c / 3)));
+    s.window.clear();
+    if lo <= hi && ((hi - lo) as usize) < slots.len() {
+        s.window
+            .extend((lo as usize..=hi as usize).map(|g| geometry.computed(g, uvs)));
+    }
+    let geometry = &Geometry {
+        tris: Tris::Window {
+            first: lo as usize,
+            tris: &s.window,
+            uvs,
+        },
+        ..*geometry
+    };
+    for (i, own) in out.iter_mut().enumerate() {
+        let v = v0 + i;
+        let range = start[v] as usize - base..start[v + 1] as usize - base;
+        let members = &mut slots[range];
+        let k = members.len();
+        if k == 0 {
+            continue;
+        }
+        let n = geometry.normals[v];
+        if let Some(frame) = simple_fan(v, members, geometry).ok()? {
+            *own = match cleaned(frame) {
+                Some(f) => f,
+                None => {
+                    result.fallback_corners += k;
+                    Fallback::MikkTSpace.frame(n, Some(frame))
+                }
+            };
+            continue;
+        }
+        s.frames.clear();
+        s.frames.resize(k, Vec4::ZERO);
+        let sink = Sink::PerMember(&mut s.frames);
+        groups::fan(v as u32, members, sink, geometry, &mut s.fan, small_fan).ok()?;
+        let first = s.frames[0];
+        let bits = |f: Vec4| f.to_array().map(f32::to_bits);
+        if s.frames[1..].iter().all(|&f| bits(f) == bits(first)) {
+            // One frame for the whole fan: cleaned once, counted per corner.
+            *own = match cleaned(first) {
+                Some(f) => f,
+                None => {
+                    result.fallback_corners += k;
+                    Fallback::MikkTSpace.frame(n, Some(first))
+                }
+            };
+            continue;
+        }
+        let mut report = TangentReport::default();
+        for (&slot, &frame) in members.iter().zip(&s.frames) {
+            let frame = corner_frame(Some(frame), n, Fallback::MikkTSpace, &mut report);
+            result.disagreeing.push((slot, frame));
+        }
+        result.fallback_corners += report.fallback_corners;
+    }
+    Some(result)
+}
+
+/// [`simple_fan`] takes fans of at most this many corners (one chunk of lanes).
+const SIMPLE: usize = LANES;
+
+/// The common fan in one pass: at most [`SIMPLE`] corners (`slots`, ascending) around
+/// vertex `v`, all of one orientation, whose edges at `v` are manifold (each other end
+/// point at most once as an outgoing and once as an incoming edge, so the reference's
+/// greedy pairing is the only one) and connect them all, and whose projected derivatives
+/// all lie within 60° of the first's. Then the fan is one group of one subgroup, and its
+/// frame is [`groups::fan`]'s for every corner, by the same operations in the same order:
+/// each edge's unit vector ([`edge_units`]), each corner's angle ([`corner_angle`]), the
+/// projected derivatives ([`st_terms`]) and their angle-weighted sum in ascending corner
+/// order. `Ok(None)` for any other fan; an error where a triangle is group-with-any.
+fn simple_fan(v: usize, slots: &[u32], geo: &Geometry<'_>) -> Result<Option<Vec4>, GroupWithAny> {
+    let k = slots.len();
+    if k > SIMPLE {
+        return Ok(None);
+    }
+    let mut out_x = [0u32; SIMPLE];
+    let mut in_x = [0u32; SIMPLE];
+    let mut st = Lanes::<2>::default();
+    let mut orientation = false;
+    for (m, &slot) in slots.iter().enumerate() {
+        let (g, i) = ((slot / 3) as usize, (slot % 3) as usize);
+        let w = geo.tri_w[g];
+        // Edge i runs v → w[i + 1]; edge i + 2 runs w[i + 2] → v.
+        out_x[m] = w[(i + 1) % 3];
+        in_x[m] = w[(i + 2) % 3];
+        let tri = geo.triangle(g);
+        if tri.group_with_any {
+            return Err(GroupWithAny);
+        }
+        if m == 0 {
+            orientation = tri.orientation_preserving;
+        } else if tri.orientation_preserving != orientation {
+            return Ok(None);
+        }
+        st.set(0, m, tri.s);
+        st.set(1, m, tri.t);
+    }
+    // pred[m]: the member whose outgoing edge is m's incoming edge (NONE: a boundary).
+    let mut pred = [NONE; SIMPLE];
+    for a in 0..k {
+        for b in 0..k {
+            if a != b && (out_x[a] == out_x[b] || in_x[a] == in_x[b]) {
+                return Ok(None);
+            }
+            if out_x[b] == in_x[a] {
+                pred[a] = b as u32;
+            }
+        }
+    }
+    // Connected: walking back from member 0 (to the open fan's first member, or around
+    // the closed fan to 0 again) and then forward reaches every member.
+    let mut first = 0usize;
+    let mut steps = 0;
+    while pred[first] != NONE && pred[first] != 0 && steps < k {
+        first = pred[first] as usize;
+        steps += 1;
+    }
+    let closed = pred[first] != NONE;
+    let mut succ = [NONE; SIMPLE];
+    for (m, &p) in pred[..k].iter().enumerate() {
+        if p != NONE {
+            succ[p as usize] = m as u32;
+        }
+    }
+    let (mut at, mut reached) = (first, 1);
+    while succ[at] != NONE && succ[at] as usize != first && reached <= k {
+        at = succ[at] as usize;
+        reached += 1;
+    }
+    if reached != k {
+        return Ok(None);
+    }
+    // Each edge once: every member's outgoing edge, and the first member's incoming edge
+    // when the fan is open.
+    let mut xs = [0u32; SIMPLE + 1];
+    xs[..k].copy_from_slice(&out_x[..k]);
+    let edges = if closed { k } else { k + 1 };
+    xs[k] = in_x[first];
+    let mut units = [Vec3::ZERO; SIMPLE + 1];
+    let (n, p1) = (geo.normals[v], geo.positions[v]);
+    edge_units(n, p1, &xs[..edges], geo.positions, &mut units[..edges]);
+    let st = st_terms(n, &st.v[0], &st.v[1]);
+    let (fs, ft) = (st.get(0, 0), st.get(1, 0));
+    let mut acc = Vec3::ZERO;
+    for m in 0..k {
+        let (s, t) = (st.get(0, m), st.get(1, m));
+        if m > 0 && !(dot(s, fs) > 0.5 && within_60(t, ft)) {
+            return Ok(None);
+        }
+        let incoming = match pred[m] {
+            NONE => units[k],
+            p => units[p as usize],
+        };
+        acc += s * corner_angle(units[m], incoming);
+    }
+    let w = if orientation { 1.0 } else { -1.0 };
+    Ok(Some(Vec4::from((normalize_or_keep(acc), w))))
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::{Vec2, Vec3};
+
+    use super::super::super::lanes::testing::bits;
+    use super::super::super::{Prepared, TangentFrames, TangentMethod};
+    use super::super::{generate_general, groups, tests::disc};
+    use crate::analytic;
+    use crate::mesh::{MeshView, UvConvention};
+
+    type Mesh = (Vec<Vec3>, Vec<Vec3>, Vec<Vec2>, Vec<u32>);
+
+    fn analytic_mesh(m: analytic::AnalyticMesh) -> Mesh {
+        let p = m.primitive;
+        let uvs = p.uv_sets[0].clone();
+        (p.positions, p.normals, uvs, p.indices)
+    }
+
+    /// Two cones of `n` sides sharing their apex (vertex 0, one normal and one UV): the
+    /// apex's fan is two closed cycles, two groups that must not be summed as one.
+    fn bowtie(n: usize) -> Mesh {
+        let (mut p, mut uv) = (vec![Vec3::ZERO], vec![Vec2::splat(0.5)]);
+        let mut idx = Vec::new();
+        for (cone, (z, r)) in [(1.0f32, 1.0f32), (-0.5, 2.0)].into_iter().enumerate() {
+            let base = p.len() as u32;
+            for i in 0..n {
+                let a = (i as f32 + 0.3 * cone as f32) / n as f32 * std::f32::consts::TAU;
+                p.push(Vec3::new(r * a.cos(), r * a.sin(), z));
+                uv.push(Vec2::new(
+                    0.5 + 0.4 * a.cos(),
+                    0.5 + 0.4 * a.sin() * (1.0 + z),
+                ));
+            }
+            for i in 0..n as u32 {
+                idx.extend_from_slice(&[0, base + i, base + (i + 1) % n as u32]);
+            }
+        }
+        let normals = vec![Vec3::Z; p.len()];
+        (p, normals, uv, idx)
+    }
+
+    /// A `w × h` grid of quads, open on all sides (boundary fans, open at both ends), its
+    /// heights and UVs bent by `seed` so the fans' derivatives differ.
+    fn patch(w: u32, h: u32, seed: f32) -> Mesh {
+        let (mut p, mut uv) = (Vec::new(), Vec::new());
+        for y in 0..=h {
+            for x in 0..=w {
+                let (fx, fy) = (x as f32, y as f32);
+                p.push(Vec3::new(fx, fy, 0.3 * (seed * fx + fy).sin()));
+                uv.push(Vec2::new(
+                    fx + 0.2 * (seed * fy).sin(),
+                    fy * (1.0 + 0.1 * seed),
+                ));
+            }
+        }
+        let mut idx = Vec::new();
+        let at = |x: u32, y: u32| y * (w + 1) + x;
+        for y in 0..h {
+            for x in 0..w {
+                idx.extend_from_slice(&[at(x, y), at(x + 1, y), at(x + 1, y + 1)]);
+                idx.extend_from_slice(&[at(x, y), at(x + 1, y + 1), at(x, y + 1)]);
+            }
+        }
+        let normals = (0..p.len())
+            .map(|i| Vec3::new(0.1 * (i as f32).sin(), 0.1, 1.0).normalize())
+            .collect();
+        (p, normals, uv, idx)
+    }
+
+    fn same(a: &TangentFrames, b: &TangentFrames) -> bool {
+        bits(a) == bits(b)
+            && a.remapped == b.remapped
+            && a.copy_of == b.copy_of
+            && a.split_vertices == b.split_vertices
+            && a.report == b.report
+    }
+
+    /// Runs `f` on the direct path's result for `mesh` (None where it declines), for both
+    /// pairing paths of the general fans, beside the general path's.
+    fn compare(mesh: &Mesh, convention: UvConvention) -> bool {
+        let (p, n, uv, idx) = mesh;
+        let view = MeshView {
+            positions: p,
+            normals: n,
+            uvs: uv,
+            indices: idx,
+            uv_convention: convention,
+        };
+        let input = Prepared::new(view, TangentMethod::MikkTSpace, true).expect("valid");
+        let general = generate_general(&input);
+        let mut ran = false;
+        for small in [groups::SMALL_FAN, 0] {
+            if let Some(direct) = super::generate(&input, small) {
+                assert!(same(&direct, &general), "{direct:?}\n{general:?}");
+                ran = true;
+            }
+        }
+        ran
+    }
+
+    /// The direct path gives the general path's result bit for bit (frames, splits,
+    /// report) on clean meshes with every kind of fan: closed and open, of both
+    /// orientations, with several groups, with a non-manifold edge, two cycles at one
+    /// vertex, more corners than the simple fan takes, and mirror seams.
+    #[test]
+    fn direct_path_equals_the_general_path() {
+        let mut meshes = vec![
+            analytic_mesh(analytic::torus(24, 12, 1.0, 0.3, false)),
+            analytic_mesh(analytic::torus(24, 12, 1.0, 0.3, true)),
+            bowtie(3),
+            bowtie(4),
+            bowtie(11),
+            patch(7, 5, 0.0),
+            patch(9, 6, 1.7),
+        ];
+        meshes.extend([3, 5, 8, 9, 13, 33, 40].map(disc));
+        for (i, mesh) in meshes.iter().enumerate() {
+            for convention in [UvConvention::BottomLeft, UvConvention::TopLeft] {
+                assert!(compare(mesh, convention), "mesh {i}: the direct path ran");
+            }
+        }
+    }
+
+    /// Random small fans around one vertex: open or closed, of 2 to 9 triangles, some with
+    /// a second fan on the same vertex (two cycles), a repeated edge (non-manifold) or a
+    /// reversed triangle, with UVs jittered from a sheared map until orientations mix.
+    /// Each is solved on both paths, which must agree.
+    #[test]
+    fn direct_path_equals_the_general_path_on_random_fans() {
+        let mut s = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let mut ran = 0;
+        for case in 0..3000 {
+            let k = 2 + case % 8;
+            let closed = case % 3 != 0;
+            let jitter = [0.0, 0.05, 0.3, 1.0][case / 8 % 4];
+            let shear = 2.0 * next() - 1.0;
+            let (mut p, mut uv) = (vec![Vec3::ZERO], vec![Vec2::splat(0.5)]);
+            let ring = if closed { k } else { k + 1 };
+            for i in 0..ring {
+                let a = (i as f32 + 0.4 * next()) / ring as f32
+                    * std::f32::consts::TAU
+                    * if closed { 1.0 } else { 0.8 };
+                let (x, y) = (a.cos() * (0.5 + next()), a.sin() * (0.5 + next()));
+                p.push(Vec3::new(x, y, 0.4 * (next() - 0.5)));
+                let j = |r: f32| jitter * (r - 0.5);
+                uv.push(Vec2::new(
+                    0.5 + 0.3 * (x + shear * y) + j(next()),
+                    0.5 + 0.3 * y + j(next()),
+                ));
+            }
+            let mut idx = Vec::new();
+            for i in 0..k as u32 {
+                let next_i = if closed { (i + 1) % ring as u32 } else { i + 1 };
+                idx.extend_from_slice(&[0, 1 + i, 1 + next_i]);
+            }
+            match case % 5 {
+                // A second, closed fan of three at the same vertex.
+                1 => {
+                    let b = p.len() as u32;
+                    for i in 0..3 {
+                        let a = i as f32 / 3.0 * std::f32::consts::TAU;
+                        p.push(Vec3::new(a.cos(), a.sin(), 1.0 + next()));
+                        uv.push(Vec2::new(0.5 + 0.2 * a.cos(), 0.5 + 0.2 * a.sin()));
+                    }
+                    idx.extend_from_slice(&[0, b, b + 1, 0, b + 1, b + 2, 0, b + 2, b]);
+                }
+                // A triangle on an edge already used twice.
+                2 => {
+                    p.push(Vec3::new(0.2, 0.3, 0.9));
+                    uv.push(Vec2::new(next(), next()));
+                    idx.extend_from_slice(&[0, 1, p.len() as u32 - 1]);
+                }
+                // One triangle wound the other way.
+                3 => idx.swap(1, 2),
+                _ => {}
+            }
+            let normals = vec![Vec3::new(0.1, -0.2, 1.0).normalize(); p.len()];
+            if compare(&(p, normals, uv, idx), UvConvention::BottomLeft) {
+                ran += 1;
+            }
+        }
+        assert!(ran > 2000, "the direct path ran on {ran} of 3000");
+    }
+
+    /// Meshes that are not clean (welding vertices, a degenerate triangle, a triangle
+    /// without UV area, a NaN) take the general path.
+    #[test]
+    fn direct_path_declines_unclean_meshes() {
+        let clean = patch(4, 3, 0.5);
+        let mut welding = clean.clone();
+        welding.0.push(welding.0[7]);
+        welding.1.push(welding.1[7]);
+        welding.2.push(welding.2[7]);
+        welding.3[4] = welding.0.len() as u32 - 1;
+        let mut degenerate = clean.clone();
+        degenerate.0[5] = degenerate.0[6];
+        let mut no_uv_area = clean.clone();
+        let (a, b, c) = (no_uv_area.3[0], no_uv_area.3[1], no_uv_area.3[2]);
+        no_uv_area.2[b as usize] = no_uv_area.2[a as usize];
+        no_uv_area.2[c as usize] = no_uv_area.2[a as usize];
+        let mut nan = clean.clone();
+        nan.2[3].x = f32::NAN;
+        assert!(compare(&clean, UvConvention::BottomLeft));
+        for (name, mesh) in [
+            ("welding", welding),
+            ("degenerate", degenerate),
+            ("no UV area", no_uv_area),
+            ("NaN", nan),
+        ] {
+            assert!(!compare(&mesh, UvConvention::BottomLeft), "{name}");
+        }
+    }
+}
