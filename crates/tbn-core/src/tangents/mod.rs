@@ -322,7 +322,12 @@ impl<'a> Prepared<'a> {
 
     /// [`Prepared::new`] for a mesh already known to pass [`MeshView::validate`].
     fn new_valid(mesh: MeshView<'a>, method: TangentMethod, rescale: bool) -> Self {
-        let reads_per_uv = matches!(method, TangentMethod::Seed | TangentMethod::Lengyel(_));
+        // Methods that read UVs through `uv_reader` (MikkTSpace's general path converts
+        // them itself: `v_up_uvs`).
+        let reads_per_uv = matches!(
+            method,
+            TangentMethod::Seed | TangentMethod::Lengyel(_) | TangentMethod::MikkTSpace
+        );
         let flip_v = reads_per_uv && mesh.uv_convention == crate::mesh::UvConvention::TopLeft;
         let uvs: std::borrow::Cow<'a, [Vec2]> = if !method.needs_uvs() {
             std::borrow::Cow::Borrowed(&[])
@@ -360,6 +365,17 @@ impl<'a> Prepared<'a> {
     #[inline]
     pub fn uv(&self, i: usize) -> Vec2 {
         self.uv_reader().get(i)
+    }
+
+    /// Every UV v up, as a slice: the stored ones, or a converted copy where they are read
+    /// through a flip.
+    pub fn v_up_uvs(&self) -> std::borrow::Cow<'_, [Vec2]> {
+        if self.flip_v {
+            let reader = self.uv_reader();
+            std::borrow::Cow::Owned((0..self.uvs.len()).map(|i| reader.get(i)).collect())
+        } else {
+            std::borrow::Cow::Borrowed(&self.uvs)
+        }
     }
 
     /// [`Prepared::uv`] for a loop: the slice and the flip read once.

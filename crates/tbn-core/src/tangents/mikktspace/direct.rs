@@ -16,21 +16,17 @@
 //! Memory, beyond the result: the vertex buckets (4 bytes a corner and a vertex) and,
 //! while it runs, the weld's hash table.
 
-use glam::Vec4;
+use glam::{Vec3, Vec4};
 
 use super::super::assemble::{Fallback, Splitter, cleaned, corner_frame, finish};
-use super::super::{Prepared, TangentFrames, TangentMethod, TangentReport, basis};
-use glam::Vec3;
-
-use super::evaluate::{
-    Geometry, LANES, Lanes, Sink, Tris, corner_angle, edge_units, st_terms, within_60,
-};
+use super::super::{Prepared, TangentFrames, TangentMethod, TangentReport, UvReader, basis};
+use super::evaluate::{Geometry, LANES, Lanes, Sink, Tris, corner_angle, st_terms, within_60};
 use super::groups::{self, FanScratch, GroupWithAny};
 use super::weld;
-use super::{NONE, Triangle, dot, normalize_or_keep};
+use super::{NONE, Triangle, dot, normalize_or_keep, project};
 
 /// Vertices per block of the parallel fan pass.
-const BLOCK: usize = 2048;
+const BLOCK: usize = 4096;
 
 /// What a block of fans leaves for the serial end: the corners of its vertices whose
 /// corners disagree, with their cleaned frames, and its fallback count.
@@ -44,7 +40,7 @@ struct BlockOut {
 pub(super) fn generate(input: &Prepared<'_>, small_fan: usize) -> Option<TangentFrames> {
     let positions = &*input.positions;
     let normals = input.normals;
-    let uvs = &*input.uvs;
+    let uvs = input.uv_reader();
     let indices = input.indices;
     if !input.all_finite || !weld::all_distinct(positions, normals, uvs) {
         return None;
@@ -168,7 +164,7 @@ fn block(
     slots: &mut [u32],
     start: &[u32],
     geometry: &Geometry<'_>,
-    uvs: &[glam::Vec2],
+    uvs: UvReader<'_>,
     s: &mut Scratch,
     small_fan: usize,
 ) -> Option<BlockOut> {
@@ -248,7 +244,7 @@ const SIMPLE: usize = LANES;
 /// greedy pairing is the only one) and connect them all, and whose projected derivatives
 /// all lie within 60° of the first's. Then the fan is one group of one subgroup, and its
 /// frame is [`groups::fan`]'s for every corner, by the same operations in the same order:
-/// each edge's unit vector ([`edge_units`]), each corner's angle ([`corner_angle`]), the
+/// each edge's unit vector (`edge_units`'), each corner's angle ([`corner_angle`]), the
 /// projected derivatives ([`st_terms`]) and their angle-weighted sum in ascending corner
 /// order. `Ok(None)` for any other fan; an error where a triangle is group-with-any.
 fn simple_fan(v: usize, slots: &[u32], geo: &Geometry<'_>) -> Result<Option<Vec4>, GroupWithAny> {
@@ -281,12 +277,15 @@ fn simple_fan(v: usize, slots: &[u32], geo: &Geometry<'_>) -> Result<Option<Vec4
     // pred[m]: the member whose outgoing edge is m's incoming edge (NONE: a boundary).
     let mut pred = [NONE; SIMPLE];
     for a in 0..k {
-        for b in 0..k {
-            if a != b && (out_x[a] == out_x[b] || in_x[a] == in_x[b]) {
+        for b in a + 1..k {
+            if out_x[a] == out_x[b] || in_x[a] == in_x[b] {
                 return Ok(None);
             }
             if out_x[b] == in_x[a] {
                 pred[a] = b as u32;
+            }
+            if out_x[a] == in_x[b] {
+                pred[b] = a as u32;
             }
         }
     }
@@ -321,7 +320,11 @@ fn simple_fan(v: usize, slots: &[u32], geo: &Geometry<'_>) -> Result<Option<Vec4
     xs[k] = in_x[first];
     let mut units = [Vec3::ZERO; SIMPLE + 1];
     let (n, p1) = (geo.normals[v], geo.positions[v]);
-    edge_units(n, p1, &xs[..edges], geo.positions, &mut units[..edges]);
+    // One edge at a time: a fan has too few to fill the lanes of `edge_units`, whose
+    // operations these are (`lanes_equal_the_scalar_operations`), so the same bits.
+    for (unit, &x) in units[..edges].iter_mut().zip(&xs[..edges]) {
+        *unit = normalize_or_keep(project(geo.positions[x as usize] - p1, n));
+    }
     let st = st_terms(n, &st.v[0], &st.v[1]);
     let (fs, ft) = (st.get(0, 0), st.get(1, 0));
     let mut acc = Vec3::ZERO;

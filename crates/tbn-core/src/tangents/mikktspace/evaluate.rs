@@ -3,9 +3,10 @@
 
 use std::sync::atomic::{AtomicU32, Ordering};
 
-use glam::{Vec2, Vec3, Vec4};
+use glam::{Vec3, Vec4};
 
 use super::{Triangle, dot, fast_acos, normalize_or_keep, triangle_info};
+use crate::tangents::UvReader;
 
 /// What steps 4 and 5 read: the healthy triangles' welded vertices (`tri_w[g]` for good
 /// triangle `g`), their data, and the welded vertices' positions and normals.
@@ -24,13 +25,13 @@ pub(super) enum Tris<'a> {
     /// Computed where it is read, from these v-up UVs (indexed like the positions): no
     /// per-triangle table, at the price of computing each triangle once per corner (the
     /// same operations on the same values, so the same bits).
-    Computed(&'a [Vec2]),
+    Computed(UvReader<'a>),
     /// Kept for the good triangles `first..first + tris.len()` (a window a block of fans
     /// reads), computed as [`Tris::Computed`] for the others.
     Window {
         first: usize,
         tris: &'a [Triangle],
-        uvs: &'a [Vec2],
+        uvs: UvReader<'a>,
     },
 }
 
@@ -50,9 +51,9 @@ impl Geometry<'_> {
 
     /// Good triangle `g`'s step-2 data, computed from `uvs`.
     #[inline(always)]
-    pub(super) fn computed(&self, g: usize, uvs: &[Vec2]) -> Triangle {
+    pub(super) fn computed(&self, g: usize, uvs: UvReader<'_>) -> Triangle {
         let w = self.tri_w[g].map(|v| v as usize);
-        triangle_info(w.map(|v| self.positions[v]), w.map(|v| uvs[v]))
+        triangle_info(w.map(|v| self.positions[v]), w.map(|v| uvs.get(v)))
     }
 }
 

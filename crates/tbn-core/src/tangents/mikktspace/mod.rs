@@ -60,7 +60,7 @@ mod weld;
 use glam::{Vec2, Vec3, Vec4};
 
 use super::assemble::Fallback;
-use super::{Prepared, TangentFrames, TangentMethod, TangentReport};
+use super::{Prepared, TangentFrames, TangentMethod, TangentReport, UvReader};
 
 pub(super) const NONE: u32 = u32::MAX;
 
@@ -87,9 +87,9 @@ pub(super) fn dot(a: Vec3, b: Vec3) -> f32 {
     a.x * b.x + a.y * b.y + a.z * b.z
 }
 
-/// `v − (n·v)·n`, the projection on the plane of the unit normal `n` (the scalar form the
-/// lanes of step 5 are tested against).
-#[cfg(test)]
+/// `v − (n·v)·n`, the projection on the plane of the unit normal `n` (the scalar form of
+/// the lanes of step 5, which are tested against it).
+#[inline]
 pub(super) fn project(v: Vec3, n: Vec3) -> Vec3 {
     v - dot(n, v) * n
 }
@@ -180,9 +180,13 @@ type SlotOfFace = Option<Vec<u32>>;
 
 /// Step 2: sorts triangles into non-finite (reported), degenerate and healthy ones, and
 /// computes the healthy ones' data (in parallel).
-fn classify(input: &Prepared<'_>, welded: &[u32], report: &mut TangentReport) -> Classified {
+fn classify(
+    input: &Prepared<'_>,
+    uvs: &[Vec2],
+    welded: &[u32],
+    report: &mut TangentReport,
+) -> Classified {
     let positions = &*input.positions;
-    let uvs = &input.uvs;
     let indices = input.indices;
     let face_count = indices.len() / 3;
     let mut good: Vec<u32> = Vec::with_capacity(face_count);
@@ -314,14 +318,19 @@ fn solve_with<'a>(input: &'a Prepared<'a>, small_fan: usize) -> Solved<'a> {
     let normals = input.normals;
     let mut report = TangentReport::default();
     // 1. weld
-    let welded = weld::weld(positions, normals, &input.uvs);
+    let uvs = input.v_up_uvs();
+    let reader = UvReader {
+        uvs: &uvs,
+        flip_v: false,
+    };
+    let welded = weld::weld(positions, normals, reader);
     // 2. classify
     let Classified {
         slot_of_face,
         tri_w,
         mut tris,
         degenerate,
-    } = classify(input, &welded, &mut report);
+    } = classify(input, &uvs, &welded, &mut report);
     // 3–5. neighbours, groups, evaluation.
     let vcount = positions.len();
     let (start, corner_of) = corner_buckets(&tri_w, vcount);

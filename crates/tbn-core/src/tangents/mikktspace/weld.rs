@@ -1,8 +1,9 @@
 //! Step 1: welding corners whose position, normal and UV are bit-identical.
 
-use glam::{Vec2, Vec3};
+use glam::Vec3;
 
 use super::NONE;
+use crate::tangents::UvReader;
 
 /// Canonical bits of a float for welding: −0 and +0 weld, as `==` does in the reference.
 #[inline]
@@ -14,13 +15,13 @@ pub(super) fn key_bits(x: f32) -> u32 {
 struct Keys<'a> {
     positions: &'a [Vec3],
     normals: &'a [Vec3],
-    uvs: &'a [Vec2],
+    uvs: UvReader<'a>,
 }
 
 impl Keys<'_> {
     #[inline(always)]
     fn key(&self, v: usize) -> [u32; 8] {
-        let (p, q, t) = (self.positions[v], self.normals[v], self.uvs[v]);
+        let (p, q, t) = (self.positions[v], self.normals[v], self.uvs.get(v));
         [p.x, p.y, p.z, q.x, q.y, q.z, t.x, t.y].map(key_bits)
     }
 
@@ -65,6 +66,16 @@ fn partition(keys: &Keys<'_>) -> Partitions {
     let n = keys.positions.len();
     let bits = (n / PARTITION).max(1).next_power_of_two().trailing_zeros();
     let parts = 1usize << bits;
+    #[cfg(feature = "parallel")]
+    let full: Vec<u64> = {
+        use rayon::prelude::*;
+        (0..n)
+            .into_par_iter()
+            .with_min_len(16 * 1024)
+            .map(|v| keys.hash(v))
+            .collect()
+    };
+    #[cfg(not(feature = "parallel"))]
     let full: Vec<u64> = (0..n).map(|v| keys.hash(v)).collect();
     let part_of = |h: u64| {
         if bits == 0 {
@@ -155,7 +166,7 @@ fn all_partitions(
 
 /// Welds vertices with bit-identical (position, normal, uv); returns for every vertex the
 /// lowest vertex index with the same data.
-pub(super) fn weld(positions: &[Vec3], normals: &[Vec3], uvs: &[Vec2]) -> Vec<u32> {
+pub(super) fn weld(positions: &[Vec3], normals: &[Vec3], uvs: UvReader<'_>) -> Vec<u32> {
     let keys = Keys {
         positions,
         normals,
@@ -177,7 +188,7 @@ pub(super) fn weld(positions: &[Vec3], normals: &[Vec3], uvs: &[Vec2]) -> Vec<u3
 
 /// Whether no two vertices weld, i.e. [`weld`] would return every vertex itself (each
 /// partition stops at its first vertex that welds with an earlier one).
-pub(super) fn all_distinct(positions: &[Vec3], normals: &[Vec3], uvs: &[Vec2]) -> bool {
+pub(super) fn all_distinct(positions: &[Vec3], normals: &[Vec3], uvs: UvReader<'_>) -> bool {
     let keys = Keys {
         positions,
         normals,
@@ -193,7 +204,13 @@ pub(super) fn all_distinct(positions: &[Vec3], normals: &[Vec3], uvs: &[Vec2]) -
 
 #[cfg(test)]
 mod tests {
+    use glam::Vec2;
+
     use super::*;
+
+    fn reader(uvs: &[Vec2]) -> UvReader<'_> {
+        UvReader { uvs, flip_v: false }
+    }
 
     /// Vertices weld exactly when all eight components are equal, −0 with +0; the lowest
     /// index names each class.
@@ -214,9 +231,9 @@ mod tests {
             Vec2::ZERO,
             Vec2::new(-0.0, 0.0),
         ];
-        assert_eq!(weld(&p, &n, &uv), [0, 0, 2, 3, 0]);
-        assert!(!all_distinct(&p, &n, &uv));
-        assert!(all_distinct(&p[2..4], &n[2..4], &uv[2..4]));
+        assert_eq!(weld(&p, &n, reader(&uv)), [0, 0, 2, 3, 0]);
+        assert!(!all_distinct(&p, &n, reader(&uv)));
+        assert!(all_distinct(&p[2..4], &n[2..4], reader(&uv[2..4])));
     }
 
     /// Across many partitions, [`weld`] names each vertex's first equal vertex, as a plain
@@ -258,9 +275,9 @@ mod tests {
                     *first.entry(key).or_insert(v as u32)
                 })
                 .collect();
-            assert_eq!(weld(&p, &q, &t), expected, "{n} vertices");
+            assert_eq!(weld(&p, &q, reader(&t)), expected, "{n} vertices");
             let distinct = expected.iter().enumerate().all(|(v, &e)| e == v as u32);
-            assert_eq!(all_distinct(&p, &q, &t), distinct, "{n} vertices");
+            assert_eq!(all_distinct(&p, &q, reader(&t)), distinct, "{n} vertices");
         }
     }
 }
