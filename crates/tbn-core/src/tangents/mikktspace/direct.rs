@@ -349,7 +349,9 @@ mod tests {
 
     use super::super::super::lanes::testing::bits;
     use super::super::super::{Prepared, TangentFrames, TangentMethod};
-    use super::super::{generate_general, groups, tests::disc};
+    use super::super::{
+        generate_corners, generate_corners_general, generate_general, groups, tests::disc,
+    };
     use crate::analytic;
     use crate::mesh::{MeshView, UvConvention};
 
@@ -433,6 +435,16 @@ mod tests {
         };
         let input = Prepared::new(view, TangentMethod::MikkTSpace, true).expect("valid");
         let general = generate_general(&input);
+        // The per-corner output too, where the direct path serves it.
+        let (corners, report) = generate_corners(&input);
+        let (general_corners, general_report) = generate_corners_general(&input);
+        let corner_bits = |c: &[glam::Vec4]| {
+            c.iter()
+                .map(|t| t.to_array().map(f32::to_bits))
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(corner_bits(&corners), corner_bits(&general_corners));
+        assert_eq!(report, general_report);
         let mut ran = false;
         for small in [groups::SMALL_FAN, 0] {
             if let Some(direct) = super::generate(&input, small) {

@@ -388,6 +388,27 @@ fn generate_general(input: &Prepared<'_>) -> TangentFrames {
 /// (bit for bit), fallbacks included; the report is [`generate`]'s but for
 /// `unreferenced_vertices`, which stays 0 (there is no per-vertex output to give them).
 pub(crate) fn generate_corners(input: &Prepared<'_>) -> (Vec<Vec4>, TangentReport) {
+    if let Some(frames) = direct::generate(input, groups::SMALL_FAN) {
+        // The direct path's vertices, read per corner (a clean mesh splits few).
+        let mut corners: Vec<Vec4> = input
+            .indices
+            .iter()
+            .map(|&v| frames.tangents[v as usize])
+            .collect();
+        for r in &frames.remapped {
+            corners[r.corner as usize] = frames.tangents[r.vertex as usize];
+        }
+        let report = TangentReport {
+            unreferenced_vertices: 0,
+            ..frames.report
+        };
+        return (corners, report);
+    }
+    generate_corners_general(input)
+}
+
+/// [`generate_corners`] on the general path, for any mesh.
+fn generate_corners_general(input: &Prepared<'_>) -> (Vec<Vec4>, TangentReport) {
     let solved = solve(input);
     let mut report = solved.report.clone();
     let corners = super::corners_from(
