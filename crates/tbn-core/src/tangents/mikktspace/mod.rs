@@ -105,6 +105,7 @@ pub(super) struct Triangle {
     pub(super) group_with_any: bool,
 }
 
+#[inline(always)]
 pub(super) fn triangle_info(p: [Vec3; 3], tx: [Vec2; 3]) -> Triangle {
     let d_tx = [tx[1] - tx[0], tx[2] - tx[0]];
     let d_v = [p[1] - p[0], p[2] - p[0]];
