@@ -141,12 +141,21 @@ pub(crate) fn corner_frame(
     fallback: Fallback,
     report: &mut TangentReport,
 ) -> Vec4 {
+    let (f, fell_back) = cleaned_or_fallback(frame, n, fallback);
+    report.fallback_corners += usize::from(fell_back);
+    f
+}
+
+/// [`corner_frame`] without the count: the frame, and whether it is the fallback.
+#[inline]
+pub(crate) fn cleaned_or_fallback(
+    frame: Option<Vec4>,
+    n: glam::Vec3,
+    fallback: Fallback,
+) -> (Vec4, bool) {
     match frame.and_then(cleaned) {
-        Some(f) => f,
-        None => {
-            report.fallback_corners += 1;
-            fallback.frame(n, frame)
-        }
+        Some(f) => (f, false),
+        None => (fallback.frame(n, frame), true),
     }
 }
 

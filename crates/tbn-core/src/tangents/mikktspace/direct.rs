@@ -3,13 +3,13 @@
 //! result.
 //!
 //! A mesh is clean when every attribute is finite, no two vertices weld (so a welded
-//! vertex is its own vertex and every triangle is a good triangle), no triangle is
-//! degenerate and none is group-with-any. Then step 6 has nothing to do, and the groups
-//! of a fan do not depend on any other fan, so each fan is solved alone
+//! vertex is its own vertex) and no triangle is group-with-any. Then the groups of a fan
+//! do not depend on any other fan, so each fan is solved alone
 //! ([`groups::fan`]), with its triangles' step-2 data computed where they are read
 //! ([`Tris::Computed`]). A fan whose corners all get the same frame (almost every fan)
 //! writes it to its vertex; the corners of the others are placed afterwards, in corner
-//! order, by the same [`Splitter`] the general path uses. The result is the general
+//! order, by the same [`Splitter`] the general path uses, with the corners of degenerate
+//! triangles (step 6: see [`borrow`]). The result is the general
 //! path's bit for bit (its tests check it); a mesh that is not clean returns `None`, and
 //! the general path runs. Group-with-any triangles are found only while the fans run.
 //!
@@ -18,7 +18,9 @@
 
 use glam::{Vec3, Vec4};
 
-use super::super::assemble::{Fallback, Splitter, cleaned, corner_frame, finish};
+use std::collections::HashMap;
+
+use super::super::assemble::{Fallback, Splitter, cleaned_or_fallback, finish};
 use super::super::{Prepared, TangentFrames, TangentMethod, TangentReport, UvReader, basis};
 use super::evaluate::{Geometry, LANES, Lanes, Sink, Tris, corner_angle, st_terms, within_60};
 use super::groups::{self, FanScratch, GroupWithAny};
@@ -29,11 +31,14 @@ use super::{NONE, Triangle, dot, normalize_or_keep, project};
 const BLOCK: usize = 4096;
 
 /// What a block of fans leaves for the serial end: the corners of its vertices whose
-/// corners disagree, with their cleaned frames, and its fallback count.
+/// corners disagree, with their cleaned frames and whether each fell back, and its
+/// fallback count.
 #[derive(Default)]
 struct BlockOut {
-    disagreeing: Vec<(u32, Vec4)>,
+    disagreeing: Vec<(u32, Vec4, bool)>,
     fallback_corners: usize,
+    /// The vertices whose one frame fell back (ascending).
+    fallen_back: Vec<u32>,
 }
 
 /// Runs the method on a clean mesh (see the module documentation); `None` otherwise.
@@ -48,7 +53,7 @@ pub(super) fn generate(input: &Prepared<'_>, small_fan: usize) -> Option<Tangent
     let (tri_w, rest) = indices.as_chunks::<3>();
     debug_assert!(rest.is_empty());
     let vertex_count = positions.len();
-    let (start, mut corner_of) = buckets(tri_w, positions, vertex_count)?;
+    let (start, mut corner_of, degenerate) = buckets(tri_w, positions, vertex_count);
     let geometry = Geometry {
         tris: Tris::Computed(uvs),
         tri_w,
@@ -91,10 +96,22 @@ pub(super) fn generate(input: &Prepared<'_>, small_fan: usize) -> Option<Tangent
         fallback_corners: outs.iter().map(|o| o.fallback_corners).sum(),
         ..TangentReport::default()
     };
-    let mut disagreeing: Vec<(u32, Vec4)> = outs.into_iter().flat_map(|o| o.disagreeing).collect();
-    disagreeing.sort_unstable_by_key(|&(c, _)| c);
+    let fallen_back: Vec<u32> = outs
+        .iter()
+        .flat_map(|o| o.fallen_back.iter().copied())
+        .collect();
+    let mut disagreeing: Vec<(u32, Vec4, bool)> =
+        outs.into_iter().flat_map(|o| o.disagreeing).collect();
+    disagreeing.sort_unstable_by_key(|&(c, ..)| c);
+    if !degenerate.is_empty() {
+        let borrowed = borrow(input, &degenerate, &tangents, &disagreeing, &fallen_back);
+        report.fallback_corners += borrowed.1;
+        disagreeing.extend(borrowed.0);
+        disagreeing.sort_unstable_by_key(|&(c, ..)| c);
+    }
+    report.degenerate_triangles = degenerate;
     let mut split = Splitter::default();
-    for (c, frame) in disagreeing {
+    for (c, frame, _) in disagreeing {
         split.place(&mut tangents, c as usize, indices[c as usize], frame);
     }
     for (v, t) in tangents.iter_mut().enumerate() {
@@ -112,21 +129,63 @@ pub(super) fn generate(input: &Prepared<'_>, small_fan: usize) -> Option<Tangent
     ))
 }
 
-/// The corners bucketed by vertex, in ascending order within each bucket (a counting
-/// sort): bucket `v` is `corner_of[start[v]..start[v + 1]]`. `None` where a triangle is
-/// degenerate (two equal positions).
+/// Step 6 for the corners of the degenerate triangles (ascending): each takes the frame
+/// of the first healthy corner at its vertex (the lowest corner of its vertex's fan),
+/// counted as a fallback where that one fell back, or the fallback where its vertex has
+/// no healthy corner. Returns the corners whose vertex has no single frame in
+/// `tangents` (to be placed), and the fallback count.
+fn borrow(
+    input: &Prepared<'_>,
+    degenerate: &[u32],
+    tangents: &[Vec4],
+    disagreeing: &[(u32, Vec4, bool)],
+    fallen_back: &[u32],
+) -> (Vec<(u32, Vec4, bool)>, usize) {
+    // Per vertex whose corners disagree, its first corner's (cleaned) frame and whether
+    // it fell back; `disagreeing` ascends, so the first entry of a vertex is its lowest.
+    let mut first: HashMap<u32, (Vec4, bool)> = HashMap::new();
+    for &(c, frame, fell_back) in disagreeing {
+        first
+            .entry(input.indices[c as usize])
+            .or_insert((frame, fell_back));
+    }
+    let mut placed = Vec::new();
+    let mut fallbacks = 0;
+    for &t in degenerate {
+        for c in 3 * t..3 * t + 3 {
+            let v = input.indices[c as usize];
+            if let Some(&(frame, fell_back)) = first.get(&v) {
+                fallbacks += usize::from(fell_back);
+                placed.push((c, frame, fell_back));
+            } else if !tangents[v as usize].x.is_nan() {
+                fallbacks += usize::from(fallen_back.binary_search(&v).is_ok());
+            } else {
+                fallbacks += 1;
+                let n = input.normals[v as usize];
+                placed.push((c, Fallback::MikkTSpace.frame(n, None), true));
+            }
+        }
+    }
+    (placed, fallbacks)
+}
+
+/// The healthy triangles' corners bucketed by vertex, in ascending order within each
+/// bucket (a counting sort): bucket `v` is `corner_of[start[v]..start[v + 1]]`; and the
+/// degenerate triangles (two equal positions), ascending.
 fn buckets(
     tri_w: &[[u32; 3]],
     positions: &[glam::Vec3],
     vertex_count: usize,
-) -> Option<(Vec<u32>, Vec<u32>)> {
+) -> (Vec<u32>, Vec<u32>, Vec<u32>) {
     // Counted two places up, so that filling moves each bucket's start one place down
     // onto its own entry: no second array of fill positions.
     let mut start = vec![0u32; vertex_count + 2];
-    for w in tri_w {
+    let mut degenerate = Vec::new();
+    for (t, w) in tri_w.iter().enumerate() {
         let [a, b, c] = w.map(|v| positions[v as usize]);
         if a == b || b == c || c == a {
-            return None;
+            degenerate.push(t as u32);
+            continue;
         }
         for &v in w {
             start[v as usize + 2] += 1;
@@ -135,14 +194,20 @@ fn buckets(
     for v in 2..vertex_count + 2 {
         start[v] += start[v - 1];
     }
-    let mut corner_of = vec![0u32; 3 * tri_w.len()];
-    for (c, &v) in tri_w.as_flattened().iter().enumerate() {
-        let at = &mut start[v as usize + 1];
-        corner_of[*at as usize] = c as u32;
-        *at += 1;
+    let mut corner_of = vec![0u32; 3 * (tri_w.len() - degenerate.len())];
+    let mut next_degenerate = degenerate.iter().copied().peekable();
+    for (t, w) in tri_w.iter().enumerate() {
+        if next_degenerate.next_if_eq(&(t as u32)).is_some() {
+            continue;
+        }
+        for (k, &v) in w.iter().enumerate() {
+            let at = &mut start[v as usize + 1];
+            corner_of[*at as usize] = (3 * t + k) as u32;
+            *at += 1;
+        }
     }
     start.pop();
-    Some((start, corner_of))
+    (start, corner_of, degenerate)
 }
 
 /// Reusable buffers of [`block`].
@@ -198,14 +263,17 @@ fn block(
             continue;
         }
         let n = geometry.normals[v];
+        // One frame for the whole fan: cleaned once, counted per corner.
+        let mut own_frame = |frame: Vec4, result: &mut BlockOut| {
+            let (f, fell_back) = cleaned_or_fallback(Some(frame), n, Fallback::MikkTSpace);
+            if fell_back {
+                result.fallback_corners += k;
+                result.fallen_back.push(v as u32);
+            }
+            *own = f;
+        };
         if let Some(frame) = simple_fan(v, members, geometry).ok()? {
-            *own = match cleaned(frame) {
-                Some(f) => f,
-                None => {
-                    result.fallback_corners += k;
-                    Fallback::MikkTSpace.frame(n, Some(frame))
-                }
-            };
+            own_frame(frame, &mut result);
             continue;
         }
         s.frames.clear();
@@ -215,22 +283,14 @@ fn block(
         let first = s.frames[0];
         let bits = |f: Vec4| f.to_array().map(f32::to_bits);
         if s.frames[1..].iter().all(|&f| bits(f) == bits(first)) {
-            // One frame for the whole fan: cleaned once, counted per corner.
-            *own = match cleaned(first) {
-                Some(f) => f,
-                None => {
-                    result.fallback_corners += k;
-                    Fallback::MikkTSpace.frame(n, Some(first))
-                }
-            };
+            own_frame(first, &mut result);
             continue;
         }
-        let mut report = TangentReport::default();
         for (&slot, &frame) in members.iter().zip(&s.frames) {
-            let frame = corner_frame(Some(frame), n, Fallback::MikkTSpace, &mut report);
-            result.disagreeing.push((slot, frame));
+            let (frame, fell_back) = cleaned_or_fallback(Some(frame), n, Fallback::MikkTSpace);
+            result.fallback_corners += usize::from(fell_back);
+            result.disagreeing.push((slot, frame, fell_back));
         }
-        result.fallback_corners += report.fallback_corners;
     }
     Some(result)
 }
@@ -458,7 +518,8 @@ mod tests {
     /// The direct path gives the general path's result bit for bit (frames, splits,
     /// report) on clean meshes with every kind of fan: closed and open, of both
     /// orientations, with several groups, with a non-manifold edge, two cycles at one
-    /// vertex, more corners than the simple fan takes, and mirror seams.
+    /// vertex, more corners than the simple fan takes, and mirror seams; and with
+    /// degenerate triangles.
     #[test]
     fn direct_path_equals_the_general_path() {
         let mut meshes = vec![
@@ -471,6 +532,31 @@ mod tests {
             patch(9, 6, 1.7),
         ];
         meshes.extend([3, 5, 8, 9, 13, 33, 40].map(disc));
+        // Degenerate triangles (step 6): the UV sphere's poles; a torus with every fourth
+        // triangle collapsed; a grid with one collapsed triangle on a corner vertex
+        // (whose only other triangle stays) and one vertex named by a degenerate
+        // triangle only (which falls back).
+        meshes.push(analytic_mesh(analytic::sphere(12, 8, 1.0)));
+        let mut collapsed = analytic_mesh(analytic::torus(16, 8, 1.0, 0.3, true));
+        for t in (0..collapsed.3.len() / 3).step_by(4) {
+            collapsed.3[3 * t + 1] = collapsed.3[3 * t];
+        }
+        meshes.push(collapsed);
+        let mut grid = patch(5, 4, 0.8);
+        grid.0.push(Vec3::new(9.0, 9.0, 0.0));
+        grid.1.push(Vec3::Z);
+        grid.2.push(Vec2::new(0.3, 0.2));
+        let lonely = grid.0.len() as u32 - 1;
+        grid.3.extend_from_slice(&[lonely, lonely, 7, 0, 1, 0]);
+        meshes.push(grid);
+        // A triangle whose ∂P/∂u lies along its vertices' normals, so its frames fall
+        // back, beside a degenerate triangle that borrows them.
+        meshes.push((
+            vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+            vec![Vec3::X; 3],
+            vec![Vec2::ZERO, Vec2::X, Vec2::Y],
+            vec![0, 1, 2, 0, 0, 1],
+        ));
         for (i, mesh) in meshes.iter().enumerate() {
             for convention in [UvConvention::BottomLeft, UvConvention::TopLeft] {
                 assert!(compare(mesh, convention), "mesh {i}: the direct path ran");
@@ -545,8 +631,8 @@ mod tests {
         assert!(ran > 2000, "the direct path ran on {ran} of 3000");
     }
 
-    /// Meshes that are not clean (welding vertices, a degenerate triangle, a triangle
-    /// without UV area, a NaN) take the general path.
+    /// Meshes that are not clean (welding vertices, a triangle without UV area, a NaN)
+    /// take the general path.
     #[test]
     fn direct_path_declines_unclean_meshes() {
         let clean = patch(4, 3, 0.5);
@@ -555,8 +641,6 @@ mod tests {
         welding.1.push(welding.1[7]);
         welding.2.push(welding.2[7]);
         welding.3[4] = welding.0.len() as u32 - 1;
-        let mut degenerate = clean.clone();
-        degenerate.0[5] = degenerate.0[6];
         let mut no_uv_area = clean.clone();
         let (a, b, c) = (no_uv_area.3[0], no_uv_area.3[1], no_uv_area.3[2]);
         no_uv_area.2[b as usize] = no_uv_area.2[a as usize];
@@ -566,7 +650,6 @@ mod tests {
         assert!(compare(&clean, UvConvention::BottomLeft));
         for (name, mesh) in [
             ("welding", welding),
-            ("degenerate", degenerate),
             ("no UV area", no_uv_area),
             ("NaN", nan),
         ] {

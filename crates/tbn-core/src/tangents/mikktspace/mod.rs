@@ -36,8 +36,8 @@
 //!    [`super::basis::frame_from_normal`] with w = −1, the orientation the C reference
 //!    writes where it has no frame, and is reported.
 //!
-//! A *clean* mesh (all finite, nothing welds, no degenerate or group-with-any triangle:
-//! most meshes) takes the direct path (`direct`), which keeps no per-triangle table,
+//! A *clean* mesh (all finite, nothing welds, no group-with-any triangle: most meshes)
+//! takes the direct path (`direct`), which keeps no per-triangle table,
 //! solves each fan alone and writes each vertex's frame straight into the result, with
 //! the same bits as the general path described above.
 //!
