@@ -13,8 +13,9 @@
 //! path's bit for bit (its tests check it); a mesh that is not clean returns `None`, and
 //! the general path runs. Group-with-any triangles are found only while the fans run.
 //!
-//! Memory, beyond the result: the vertex buckets (4 bytes a corner and a vertex) and,
-//! while it runs, the weld's hash table.
+//! Memory, beyond the result: the vertex buckets (4 bytes a corner and a vertex), each
+//! thread's window of triangle data (a block's triangles, 28 bytes each), and before them
+//! the weld's hashes, partition order and per-partition tables (about 16 bytes a vertex).
 
 use glam::{Vec3, Vec4};
 
