@@ -207,6 +207,16 @@ pub(crate) mod testing {
         }
     }
 
+    /// Marsaglia's xorshift64 from `state` (not zero): the tests' repeatable random bits.
+    pub(crate) fn xorshift(mut state: u64) -> impl FnMut() -> u64 {
+        move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        }
+    }
+
     /// The frames' bits, for exact comparison.
     pub(crate) fn bits(f: &TangentFrames) -> Vec<[u32; 4]> {
         f.tangents
@@ -220,13 +230,8 @@ pub(crate) mod testing {
     /// triangles, repeated vertices and vertices no triangle names, so that lanes of every
     /// kind (common, fallen back to the scalar code, missing) occur in most batches.
     pub(crate) fn awkward_mesh(seed: u64, n: usize) -> (Vec<Vec3>, Vec<Vec3>, Vec<Vec2>, Vec<u32>) {
-        let mut s = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
-        let mut next = move || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut bits = xorshift(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1);
+        let mut next = move || (bits() >> 40) as f32 / (1u64 << 24) as f32;
         let mut p = Vec::new();
         let mut nrm = Vec::new();
         let mut uv = Vec::new();

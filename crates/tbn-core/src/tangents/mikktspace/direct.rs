@@ -5,8 +5,8 @@
 //! A mesh is clean when every attribute is finite, no two vertices weld (so a welded
 //! vertex is its own vertex) and no triangle is group-with-any. Then the groups of a fan
 //! do not depend on any other fan, so each fan is solved alone
-//! ([`groups::fan`]), with its triangles' step-2 data computed where they are read
-//! ([`Tris::Computed`]). A fan whose corners all get the same frame (almost every fan)
+//! ([`groups::fan`]), with its triangles' step-2 data computed once per block where they
+//! lie close together, where they are read otherwise ([`Tris::Window`]). A fan whose corners all get the same frame (almost every fan)
 //! writes it to its vertex; the corners of the others are placed afterwards, in corner
 //! order, by the same [`Splitter`] the general path uses, with the corners of degenerate
 //! triangles (step 6: see [`borrow`]). The result is the general
@@ -56,7 +56,11 @@ pub(super) fn generate(input: &Prepared<'_>, small_fan: usize) -> Option<Tangent
     let vertex_count = positions.len();
     let (start, mut corner_of, degenerate) = buckets(tri_w, positions, vertex_count);
     let geometry = Geometry {
-        tris: Tris::Computed(uvs),
+        tris: Tris::Window {
+            first: 0,
+            tris: &[],
+            uvs,
+        },
         tri_w,
         positions,
         normals,
@@ -571,13 +575,8 @@ mod tests {
     /// Each is solved on both paths, which must agree.
     #[test]
     fn direct_path_equals_the_general_path_on_random_fans() {
-        let mut s = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = move || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut bits = crate::tangents::lanes::testing::xorshift(0x9e37_79b9_7f4a_7c15);
+        let mut next = move || (bits() >> 40) as f32 / (1u64 << 24) as f32;
         let mut ran = 0;
         for case in 0..3000 {
             let k = 2 + case % 8;

@@ -22,12 +22,9 @@ pub(super) struct Geometry<'a> {
 pub(super) enum Tris<'a> {
     /// Computed once per triangle and kept, one entry per good triangle.
     Stored(&'a [Triangle]),
-    /// Computed where it is read, from these v-up UVs (indexed like the positions): no
-    /// per-triangle table, at the price of computing each triangle once per corner (the
-    /// same operations on the same values, so the same bits).
-    Computed(UvReader<'a>),
     /// Kept for the good triangles `first..first + tris.len()` (a window a block of fans
-    /// reads), computed as [`Tris::Computed`] for the others.
+    /// reads), computed where they are read for the others, from `uvs` (v up, indexed like
+    /// the positions): the same operations on the same values, so the same bits.
     Window {
         first: usize,
         tris: &'a [Triangle],
@@ -41,7 +38,6 @@ impl Geometry<'_> {
     pub(super) fn triangle(&self, g: usize) -> Triangle {
         match self.tris {
             Tris::Stored(tris) => tris[g],
-            Tris::Computed(uvs) => self.computed(g, uvs),
             Tris::Window { first, tris, uvs } => match tris.get(g.wrapping_sub(first)) {
                 Some(&tri) => tri,
                 None => self.computed(g, uvs),
@@ -127,9 +123,10 @@ impl Sink<'_> {
 }
 
 /// Step 5 for one group around welded vertex `v`. `members` are corner slots `3g + k`
-/// and `tris` their triangles' data (`tris[i]` for `members[i]`); `angles`, where given, are their corner angles (from [`edge_units`] and
-/// [`corner_angle`]) and the members are in ascending order, so the sums need no sort;
-/// `out` receives the frame (with sign `w`) of every member.
+/// and `tris` their triangles' data (`tris[i]` for `members[i]`); `angles`, where given,
+/// are their corner angles (from [`edge_units`] and [`corner_angle`]) and the members are
+/// in ascending order, so the sums need no sort; `out` receives the frame (with sign `w`)
+/// of every member.
 ///
 /// As in the reference, each member's *subgroup* is the members whose projected s and t
 /// both make a cosine above the threshold (−1 for 180°) with its own, plus group-with-any
@@ -236,8 +233,9 @@ pub(super) fn evaluate_group(
 }
 
 /// [`evaluate_group`]'s common case in one pass, for members in ascending order (`tris`:
-/// their triangles' data) with their corner angles: the angle-weighted sum of every member's projected s, in member order
-/// (the sums' order in [`sum_members`], so the same bits), provided that no member is
+/// their triangles' data) with their corner angles: the angle-weighted sum of every
+/// member's projected s, in member order (the sums' order in [`sum_members`], so the same
+/// bits), provided that no member is
 /// group-with-any and every member is within 60° of the first one (the test of
 /// [`evaluate_group`]); `None` otherwise, for the general path.
 fn one_subgroup_sum(tris: &[Triangle], angles: &[f32], n: Vec3, w: f32) -> Option<Vec4> {
@@ -452,13 +450,7 @@ mod tests {
     /// vectors of every scale, zero and sub-normal ones included.
     #[test]
     fn lanes_equal_the_scalar_operations() {
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
+        let mut next = crate::tangents::lanes::testing::xorshift(0x2545_f491_4f6c_dd1d);
         let mut value = || {
             let r = next();
             let mantissa = (r >> 40) as f32 / (1u64 << 24) as f32 - 0.5;

@@ -240,18 +240,12 @@ mod tests {
     /// map of keys does, and [`all_distinct`] says whether any welds.
     #[test]
     fn weld_equals_a_map_of_keys() {
-        let mut s = 0x2545_f491_4f6c_dd1du64;
-        let mut next = move || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            s
-        };
+        let mut next = crate::tangents::lanes::testing::xorshift(0x2545_f491_4f6c_dd1d);
         for (n, dup_every) in [(20_000usize, 7u64), (9_000, 0), (50, 3)] {
             let (mut p, mut q, mut t): (Vec<Vec3>, Vec<Vec3>, Vec<Vec2>) = Default::default();
             for v in 0..n {
                 let r = next();
-                if dup_every > 0 && v > 0 && r % dup_every == 0 {
+                if dup_every > 0 && v > 0 && r.is_multiple_of(dup_every) {
                     let e = (next() % v as u64) as usize;
                     // A −0 in place of +0 still welds.
                     let flip = |x: f32| if x == 0.0 { -x } else { x };
