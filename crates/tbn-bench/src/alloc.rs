@@ -62,3 +62,19 @@ pub fn peak_extra<T>(f: impl FnOnce() -> T) -> (T, usize) {
     let r = f();
     (r, PEAK.load(Ordering::Relaxed).saturating_sub(base))
 }
+
+/// Test support: the counters are process-wide, so every test of this binary runs one at a
+/// time. A test allocating or freeing beside a measured call moves that call's peak: CI once
+/// saw the seed's peak read 0 because another test freed its mesh during the measurement.
+#[cfg(test)]
+pub mod testing {
+    use std::sync::{Mutex, MutexGuard};
+
+    static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
+
+    /// Held for the whole of every test in this binary. A test that failed while holding
+    /// it poisons nothing the next one needs, so poisoning is ignored.
+    pub fn one_at_a_time() -> MutexGuard<'static, ()> {
+        ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner())
+    }
+}

@@ -298,6 +298,7 @@ mod tests {
     /// output to `inspect` in order: the seed's frames (no split) and the peer's corners.
     #[test]
     fn interleaved_rounds_time_every_variant() {
+        let _serial = crate::alloc::testing::one_at_a_time();
         let mesh = meshes::torus(2_000, false);
         let variants = [
             Variant {

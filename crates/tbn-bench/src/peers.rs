@@ -200,6 +200,7 @@ mod tests {
     /// UV origin gives the peers the same frames.
     #[test]
     fn peers_agree_with_the_reference_conventions() {
+        let _serial = crate::alloc::testing::one_at_a_time();
         let mesh = meshes::torus(20_000, true);
         let c = run(&mesh, Generator::Peer(Peer::MikkTSpaceC));
         let idx = &mesh.primitive.indices;
@@ -251,6 +252,7 @@ mod tests {
     /// several times the output), so its peak is comparable with ours.
     #[test]
     fn meshopt_allocations_are_counted() {
+        let _serial = crate::alloc::testing::one_at_a_time();
         let mesh = meshes::torus(20_000, false);
         let (out, peak) =
             crate::alloc::peak_extra(|| Peer::MeshoptCompatible.generate(&mesh.primitive));
@@ -268,6 +270,7 @@ mod tests {
     /// reference's there, up to the sign of zero, where its (1, 0, 0) is perpendicular to N.
     #[test]
     fn fallback_w_is_the_c_references() {
+        let _serial = crate::alloc::testing::one_at_a_time();
         use glam::{Vec2, Vec3};
         use tbn_core::Primitive;
         let prim = |positions: Vec<Vec3>, n: Vec3, uvs: Vec<Vec2>, indices: Vec<u32>| Primitive {
