@@ -6,6 +6,9 @@
 //! of uv-differences gives `T = (dV2·E1 − dV1·E2) / det` and `B = (dU1·E2 − dU2·E1) / det`
 //! with `det = dU1·dV2 − dV1·dU2`.
 
+use glam::{Vec2, Vec3};
+
+use super::lanes::{self, LANES, Lane3};
 use super::vector::{Real, Vector};
 
 /// ∂P/∂u and ∂P/∂v of one triangle.
@@ -38,4 +41,144 @@ pub(crate) fn solve<V: Vector>(p: [V; 3], uv: [[V::S; 2]; 3]) -> Option<FaceDeri
     let dp_du = (e1 * dv2 - e2 * dv1) * r;
     let dp_dv = (e2 * du1 - e1 * du2) * r;
     (dp_du.is_finite() && dp_dv.is_finite()).then_some(FaceDerivatives { dp_du, dp_dv, det })
+}
+
+/// [`LANES`] consecutive triangles and their solves, component-major (see [`lanes`]).
+pub(crate) struct FaceLanes {
+    /// Each triangle's vertex indices.
+    pub corners: [[usize; 3]; LANES],
+    /// Corner positions `p[k][axis][lane]`.
+    pub p: [Lane3; 3],
+    /// `E1 = V1 − V0` and `E2 = V2 − V0`.
+    pub e1: Lane3,
+    /// See `e1`.
+    pub e2: Lane3,
+    /// [`FaceDerivatives::dp_du`]: meaningful where `solved`.
+    pub dp_du: Lane3,
+    /// [`FaceDerivatives::dp_dv`]: meaningful where `solved`.
+    pub dp_dv: Lane3,
+    /// [`FaceDerivatives::det`].
+    pub det: [f32; LANES],
+    /// Where [`solve`] returns `Some`.
+    pub solved: [bool; LANES],
+}
+
+/// [`solve`] for triangles `first..first + LANES` of `indices` (which must all be there),
+/// in f32, eight at a time: lane by lane the operations of [`solve`] on `Vec3` in the same
+/// order, so the same bits (the vector division and comparisons round and compare as the
+/// scalar ones). `uv(i)` reads UV `i` v up.
+#[inline(always)]
+pub(crate) fn solve_lanes(
+    positions: &[Vec3],
+    uv: impl Fn(usize) -> Vec2,
+    indices: &[u32],
+    first: usize,
+) -> FaceLanes {
+    let tri = &indices[3 * first..3 * (first + LANES)];
+    let mut corners = [[0; 3]; LANES];
+    let mut p = [[[0.0; LANES]; 3]; 3];
+    let mut t = [[[0.0; LANES]; 2]; 3];
+    for l in 0..LANES {
+        for k in 0..3 {
+            let i = tri[3 * l + k] as usize;
+            corners[l][k] = i;
+            let (q, w) = (positions[i], uv(i));
+            (p[k][0][l], p[k][1][l], p[k][2][l]) = (q.x, q.y, q.z);
+            (t[k][0][l], t[k][1][l]) = (w.x, w.y);
+        }
+    }
+    let e1 = lanes::sub(&p[1], &p[0]);
+    let e2 = lanes::sub(&p[2], &p[0]);
+    let mut dp_du = [[0.0; LANES]; 3];
+    let mut dp_dv = [[0.0; LANES]; 3];
+    let mut det = [0.0; LANES];
+    let mut solved = [false; LANES];
+    for l in 0..LANES {
+        let du1 = t[1][0][l] - t[0][0][l];
+        let dv1 = t[1][1][l] - t[0][1][l];
+        let du2 = t[2][0][l] - t[0][0][l];
+        let dv2 = t[2][1][l] - t[0][1][l];
+        det[l] = du1 * dv2 - dv1 * du2;
+        let r = 1.0 / det[l];
+        let mut finite = det[l] != 0.0 && det[l].is_finite();
+        for axis in 0..3 {
+            dp_du[axis][l] = (e1[axis][l] * dv2 - e2[axis][l] * dv1) * r;
+            dp_dv[axis][l] = (e2[axis][l] * du1 - e1[axis][l] * du2) * r;
+            finite &= dp_du[axis][l].is_finite() && dp_dv[axis][l].is_finite();
+        }
+        solved[l] = finite;
+    }
+    FaceLanes {
+        corners,
+        p,
+        e1,
+        e2,
+        dp_du,
+        dp_dv,
+        det,
+        solved,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::{Vec2, Vec3};
+
+    use super::super::lanes::{LANES, testing::xorshift};
+    use super::{solve, solve_lanes};
+
+    /// Eight at a time, each triangle's solve is `solve`'s, bit for bit, and solved exactly
+    /// where `solve` returns `Some`, on triangles of every kind: ordinary, zero UV area,
+    /// UV areas so small (or positions so large) that the derivatives overflow, repeated
+    /// and huge corners, subnormal edges.
+    #[test]
+    fn lanes_solve_as_the_scalar_solve() {
+        let mut bits = xorshift(0x5eed);
+        let mut unit = move || (bits() >> 40) as f32 / (1u64 << 24) as f32;
+        let n = 64 * LANES;
+        let mut positions = Vec::new();
+        let mut uvs = Vec::new();
+        for i in 0..3 * n {
+            let scale = match i % 13 {
+                0 => 1e38,
+                1 => 1e-40,
+                _ => 1.0,
+            };
+            positions.push(Vec3::new(unit(), unit(), unit()) * scale);
+            uvs.push(match i % 7 {
+                0 => Vec2::splat(0.25),
+                1 => Vec2::new(unit(), 0.5) * 1e-30,
+                _ => Vec2::new(unit(), unit()),
+            });
+        }
+        let mut indices: Vec<u32> = (0..3 * n as u32).collect();
+        // Some triangles repeat a corner (zero area), some share all of their UVs.
+        for t in (0..n).step_by(5) {
+            indices[3 * t + 2] = indices[3 * t];
+        }
+        let mut kinds = [0; 2];
+        for first in (0..n).step_by(LANES) {
+            let lanes = solve_lanes(&positions, |i| uvs[i], &indices, first);
+            for l in 0..LANES {
+                let i = [0, 1, 2].map(|k| indices[3 * (first + l) + k] as usize);
+                let scalar = solve(i.map(|i| positions[i]), i.map(|i| uvs[i].to_array()));
+                assert_eq!(lanes.corners[l], i);
+                assert_eq!(lanes.solved[l], scalar.is_some(), "face {}", first + l);
+                kinds[usize::from(lanes.solved[l])] += 1;
+                if let Some(d) = scalar {
+                    let at = |v: &super::Lane3| Vec3::new(v[0][l], v[1][l], v[2][l]);
+                    assert_eq!(
+                        at(&lanes.dp_du).to_array().map(f32::to_bits),
+                        d.dp_du.to_array().map(f32::to_bits)
+                    );
+                    assert_eq!(
+                        at(&lanes.dp_dv).to_array().map(f32::to_bits),
+                        d.dp_dv.to_array().map(f32::to_bits)
+                    );
+                    assert_eq!(lanes.det[l].to_bits(), d.det.to_bits());
+                }
+            }
+        }
+        assert!(kinds[0] > n / 5 && kinds[1] > n / 3, "{kinds:?}");
+    }
 }

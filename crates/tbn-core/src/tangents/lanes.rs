@@ -1,6 +1,7 @@
-//! Per-vertex passes eight vertices at a time, component-major (`v[axis][lane]`), so that
-//! each operation runs over contiguous lanes and the compiler vectorises it: the f32
-//! Gram-Schmidt of the seed and of Lengyel's method.
+//! Passes eight vertices or eight faces at a time, component-major (`v[axis][lane]`), so
+//! that each operation runs over contiguous lanes and the compiler vectorises it: the f32
+//! Gram-Schmidt of the seed and of Lengyel's method, and their per-face solves
+//! ([`super::face_derivatives::solve_lanes`]) and Lengyel's face weights.
 //!
 //! Every helper does, lane by lane, exactly the operations of its glam counterpart in the
 //! same order (`dot` is `(x·x + y·y) + z·z`, `normalize_or_zero` divides 1 by the length and
@@ -13,7 +14,7 @@ use glam::{Vec3, Vec4};
 
 use super::assemble::cleaned;
 
-/// Vertices per batch.
+/// Vertices (or faces) per batch.
 pub(crate) const LANES: usize = 8;
 
 /// Three components of [`LANES`] vectors.
@@ -53,6 +54,18 @@ pub(crate) fn dot(a: &Lane3, b: &Lane3) -> [f32; LANES] {
     d
 }
 
+/// `a − b` per lane.
+#[inline(always)]
+pub(crate) fn sub(a: &Lane3, b: &Lane3) -> Lane3 {
+    let mut c = [[0.0; LANES]; 3];
+    for axis in 0..3 {
+        for l in 0..LANES {
+            c[axis][l] = a[axis][l] - b[axis][l];
+        }
+    }
+    c
+}
+
 /// `a × b` per lane, as [`Vec3::cross`].
 #[inline(always)]
 pub(crate) fn cross(a: &Lane3, b: &Lane3) -> Lane3 {
@@ -69,12 +82,20 @@ pub(crate) fn cross(a: &Lane3, b: &Lane3) -> Lane3 {
 #[inline(always)]
 pub(crate) fn normalize_or_zero(v: &Lane3) -> Lane3 {
     let d = dot(v, v);
-    let mut out = [[0.0; LANES]; 3];
+    let mut rcp = [0.0; LANES];
+    let mut keep = [false; LANES];
     for l in 0..LANES {
-        let rcp = 1.0 / d[l].sqrt();
-        let keep = rcp.is_finite() && rcp > 0.0;
-        for axis in 0..3 {
-            out[axis][l] = if keep { v[axis][l] * rcp } else { 0.0 };
+        rcp[l] = 1.0 / d[l].sqrt();
+        // `rcp.is_finite() && rcp > 0.0`, as two vector comparisons: NaN fails both, and
+        // a finite `1/√d` is below 2.8e22 (√d is at least √(smallest subnormal) =
+        // 3.7e-23), so the bound 1e30 excludes exactly infinity. (Against INFINITY itself
+        // the compiler turns the test into a per-lane integer class test.)
+        keep[l] = (rcp[l] > 0.0) & (rcp[l] < 1e30);
+    }
+    let mut out = [[0.0; LANES]; 3];
+    for axis in 0..3 {
+        for l in 0..LANES {
+            out[axis][l] = if keep[l] { v[axis][l] * rcp[l] } else { 0.0 };
         }
     }
     out
@@ -265,6 +286,67 @@ pub(crate) mod testing {
 
 #[cfg(test)]
 mod tests {
+    use glam::Vec3;
+
+    use super::LANES;
+
+    /// Every helper gives glam's bits, lane by lane, at the extremes too: zero, subnormal,
+    /// tiny, huge, overflowing, infinite and NaN components, where `normalize_or_zero`'s
+    /// keep-or-zero test decides.
+    #[test]
+    fn helpers_give_glams_bits() {
+        let mut bits = super::testing::xorshift(0xfeed);
+        let specials = [
+            0.0,
+            -0.0,
+            1e-45,
+            -3e-39,
+            1e-23,
+            1e-20,
+            3e-20,
+            1e19,
+            2e19,
+            -1e30,
+            3e38,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+        ];
+        let mut value = move || {
+            let r = bits();
+            let unit = (r >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0;
+            if r.is_multiple_of(3) {
+                specials[(r >> 8) as usize % specials.len()]
+            } else {
+                unit * [1.0, 1e-21, 1e21][(r >> 4) as usize % 3]
+            }
+        };
+        let same =
+            |a: Vec3, b: Vec3| a.to_array().map(f32::to_bits) == b.to_array().map(f32::to_bits);
+        let at = |v: &super::Lane3, l: usize| Vec3::new(v[0][l], v[1][l], v[2][l]);
+        for _ in 0..20_000 {
+            let mut vectors = [Vec3::ZERO; 2 * LANES];
+            vectors.fill_with(|| Vec3::new(value(), value(), value()));
+            let a = super::gather_by(|l| vectors[l]);
+            let b = super::gather_by(|l| vectors[LANES + l]);
+            let (n, c, s, r) = (
+                super::normalize_or_zero(&a),
+                super::cross(&a, &b),
+                super::sub(&a, &b),
+                super::reject(&a, &b),
+            );
+            let d = super::dot(&a, &b);
+            for (l, &d) in d.iter().enumerate() {
+                let (x, y) = (at(&a, l), at(&b, l));
+                assert!(same(at(&n, l), x.normalize_or_zero()), "normalize {x}");
+                assert!(same(at(&c, l), x.cross(y)), "cross {x} {y}");
+                assert!(same(at(&s, l), x - y), "sub {x} {y}");
+                assert!(same(at(&r, l), x - y * y.dot(x)), "reject {x} {y}");
+                assert_eq!(d.to_bits(), x.dot(y).to_bits(), "dot {x} {y}");
+            }
+        }
+    }
+
     /// The vector arccosine against f64's, over a dense sweep of [−1, 1], the ends, values
     /// beyond them (clamped) and NaN.
     #[test]

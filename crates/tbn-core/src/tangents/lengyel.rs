@@ -19,7 +19,7 @@ use std::collections::HashMap;
 use glam::{DVec3, Vec3, Vec4};
 
 use super::assemble::{Fallback, Splitter, cleaned, corner_frame, fill_missing, finish};
-use super::face_derivatives::{FaceDerivatives, solve};
+use super::face_derivatives::{FaceDerivatives, solve, solve_lanes};
 use super::lanes;
 use super::vector::{Real, Sums, Vector, uv};
 use super::{FaceWeighting, Precision, Prepared, TangentFrames, TangentMethod, TangentReport};
@@ -31,25 +31,30 @@ pub(crate) fn generate(
 ) -> TangentFrames {
     let normals = input.normals;
     match precision {
-        Precision::F32 => run::<Vec3>(input, weighting, |t_sums, b_sums, tag| {
-            // In place, eight vertices at a time: the bits of `slot_frame`, faster.
-            let batch = |sums: &[Vec4], base: usize| {
-                let n = lanes::gather(normals, base);
-                let st = lanes::gather_xyz(sums, base);
-                let sb = lanes::gather(b_sums, base);
-                let t = lanes::normalize_or_zero(&lanes::reject(&st, &n));
-                let d = lanes::dot(&lanes::cross(&n, &t), &sb);
-                (t, d.map(|d| if d < 0.0 { -1.0 } else { 1.0 }))
+        Precision::F32 => {
+            let faces = |first, terms: &mut _, weights: &mut _, report: &mut _| {
+                terms_in_lanes(input, weighting, first, terms, weights, report)
             };
-            lanes::per_vertex(t_sums, batch, |v, t| {
-                let slot = Slot {
-                    t: t.truncate(),
-                    b: b_sums[v],
+            run::<Vec3>(input, weighting, faces, |t_sums, b_sums, tag| {
+                // In place, eight vertices at a time: the bits of `slot_frame`, faster.
+                let batch = |sums: &[Vec4], base: usize| {
+                    let n = lanes::gather(normals, base);
+                    let st = lanes::gather_xyz(sums, base);
+                    let sb = lanes::gather(b_sums, base);
+                    let t = lanes::normalize_or_zero(&lanes::reject(&st, &n));
+                    let d = lanes::dot(&lanes::cross(&n, &t), &sb);
+                    (t, d.map(|d| if d < 0.0 { -1.0 } else { 1.0 }))
                 };
-                (tag[v] != 0).then(|| slot_frame(&slot, normals[v]))?
+                lanes::per_vertex(t_sums, batch, |v, t| {
+                    let slot = Slot {
+                        t: t.truncate(),
+                        b: b_sums[v],
+                    };
+                    (tag[v] != 0).then(|| slot_frame(&slot, normals[v]))?
+                })
             })
-        }),
-        Precision::F64 => run::<DVec3>(input, weighting, |t_sums, b_sums, tag| {
+        }
+        Precision::F64 => run::<DVec3>(input, weighting, no_batch, |t_sums, b_sums, tag| {
             let mut missing = false;
             let tangents = (0..t_sums.len())
                 .map(|v| {
@@ -67,6 +72,16 @@ pub(crate) fn generate(
             (tangents, missing)
         }),
     }
+}
+
+/// The `batch` of [`run`] that declines every chunk: the per-face loop alone.
+fn no_batch<V: Vector>(
+    _: usize,
+    _: &mut Vec<Term<V>>,
+    _: &mut Weights<V>,
+    _: &mut TangentReport,
+) -> bool {
+    false
 }
 
 /// Accumulated T and B for one (vertex, orientation).
@@ -142,11 +157,71 @@ fn slot_frame<V: Vector>(slot: &Slot<V>, n: Vec3) -> Option<Vec4> {
     (t.length_squared() > 0.0).then(|| Vec4::from((t, w)))
 }
 
-/// The method, with `per_vertex(t_sums, b_sums, tag)` turning every vertex's dense sums
-/// into its frame, cleaned, or NaN (and `true`) where there is none.
+/// One chunk's weights (or, for angle weighting, cosines), per term and corner.
+type Weights<V> = [[<V as Vector>::S; 3]; lanes::LANES];
+
+/// The terms, weights (cosines for angle weighting) and report entries of the
+/// [`lanes::LANES`] finite triangles from `first`, eight at a time: lane by lane the
+/// operations of [`run`]'s per-face loop in f32, in the same order and the same face order,
+/// so the same bits and the same report (see [`solve_lanes`]). Always takes the chunk.
+fn terms_in_lanes(
+    input: &Prepared<'_>,
+    weighting: FaceWeighting,
+    first: usize,
+    terms: &mut Vec<Term<Vec3>>,
+    weights: &mut Weights<Vec3>,
+    report: &mut TangentReport,
+) -> bool {
+    let uvs = input.uv_reader();
+    let f = solve_lanes(&input.positions, |i| uvs.get(i), input.indices, first);
+    let c = lanes::cross(&f.e1, &f.e2);
+    let area2 = lanes::dot(&c, &c).map(f32::sqrt);
+    let cosines = (weighting == FaceWeighting::Angle).then(|| {
+        // As `weights_or_cosines`: the three edges normalised once each.
+        let e01 = lanes::normalize_or_zero(&f.e1);
+        let e02 = lanes::normalize_or_zero(&f.e2);
+        let e12 = lanes::normalize_or_zero(&lanes::sub(&f.p[2], &f.p[1]));
+        [
+            lanes::dot(&e01, &e02),
+            lanes::dot(&e12, &e01).map(|d| -d),
+            lanes::dot(&e02, &e12),
+        ]
+    });
+    let t = lanes::normalize_or_zero(&f.dp_du);
+    let b = lanes::normalize_or_zero(&f.dp_dv);
+    let at = |v: &lanes::Lane3, l: usize| Vec3::new(v[0][l], v[1][l], v[2][l]);
+    for l in 0..lanes::LANES {
+        let face = (first + l) as u32;
+        if area2[l] == 0.0 {
+            report.degenerate_triangles.push(face);
+        }
+        if !f.solved[l] {
+            report.zero_uv_area_triangles.push(face);
+            continue;
+        }
+        weights[terms.len()] = match (weighting, &cosines) {
+            (FaceWeighting::Angle, Some(c)) => [c[0][l], c[1][l], c[2][l]],
+            (FaceWeighting::Area, _) => [area2[l]; 3],
+            _ => [1.0; 3],
+        };
+        terms.push(Term {
+            i: f.corners[l],
+            s: 1 + u8::from(f.det[l] < 0.0),
+            t: at(&t, l),
+            b: at(&b, l),
+        });
+    }
+    true
+}
+
+/// The method, with `batch(first, terms, weights, report)` given each full chunk of
+/// finite triangles first (see [`terms_in_lanes`]; where it returns false the per-face loop
+/// takes the chunk), and `per_vertex(t_sums, b_sums, tag)` turning every vertex's dense
+/// sums into its frame, cleaned, or NaN (and `true`) where there is none.
 fn run<V: Vector>(
     input: &Prepared<'_>,
     weighting: FaceWeighting,
+    batch: impl Fn(usize, &mut Vec<Term<V>>, &mut Weights<V>, &mut TangentReport) -> bool,
     per_vertex: impl FnOnce(V::Sums, &[V], &[u8]) -> (Vec<Vec4>, bool),
 ) -> TangentFrames {
     let n = input.positions.len();
@@ -167,29 +242,33 @@ fn run<V: Vector>(
     let (positions, uvs) = (&*input.positions, input.uv_reader());
     for start in (0..faces).step_by(lanes::LANES) {
         terms.clear();
-        for f in start..faces.min(start + lanes::LANES) {
-            if !input.all_finite && !input.triangle_is_finite(f) {
-                report.non_finite_triangles.push(f as u32);
-                continue;
+        // A full chunk of finite triangles goes to `batch` (which may decline it).
+        let full = start + lanes::LANES <= faces && input.all_finite;
+        if !(full && batch(start, &mut terms, &mut weights, &mut report)) {
+            for f in start..faces.min(start + lanes::LANES) {
+                if !input.all_finite && !input.triangle_is_finite(f) {
+                    report.non_finite_triangles.push(f as u32);
+                    continue;
+                }
+                let tri = &input.indices[3 * f..3 * f + 3];
+                let i = [tri[0] as usize, tri[1] as usize, tri[2] as usize];
+                let p = i.map(|i| V::from_vec3(positions[i]));
+                let area2 = (p[1] - p[0]).cross(p[2] - p[0]).length();
+                if area2 == V::S::ZERO {
+                    report.degenerate_triangles.push(f as u32);
+                }
+                let Some(d) = solve(p, i.map(|i| uv::<V>(uvs.get(i)))) else {
+                    report.zero_uv_area_triangles.push(f as u32);
+                    continue;
+                };
+                weights[terms.len()] = weights_or_cosines(weighting, p, area2);
+                terms.push(Term {
+                    i,
+                    s: 1 + side(&d) as u8,
+                    t: d.dp_du.normalize_or_zero(),
+                    b: d.dp_dv.normalize_or_zero(),
+                });
             }
-            let tri = &input.indices[3 * f..3 * f + 3];
-            let i = [tri[0] as usize, tri[1] as usize, tri[2] as usize];
-            let p = i.map(|i| V::from_vec3(positions[i]));
-            let area2 = (p[1] - p[0]).cross(p[2] - p[0]).length();
-            if area2 == V::S::ZERO {
-                report.degenerate_triangles.push(f as u32);
-            }
-            let Some(d) = solve(p, i.map(|i| uv::<V>(uvs.get(i)))) else {
-                report.zero_uv_area_triangles.push(f as u32);
-                continue;
-            };
-            weights[terms.len()] = weights_or_cosines(weighting, p, area2);
-            terms.push(Term {
-                i,
-                s: 1 + side(&d) as u8,
-                t: d.dp_du.normalize_or_zero(),
-                b: d.dp_dv.normalize_or_zero(),
-            });
         }
         if weighting == FaceWeighting::Angle {
             V::S::acos_clamped_all(&mut weights.as_flattened_mut()[..3 * terms.len()]);
@@ -268,38 +347,58 @@ mod tests {
 
     use super::super::lanes::testing::{bits, for_each_awkward_input};
     use super::super::{FaceWeighting, Precision, TangentMethod};
-    use super::{Slot, cleaned, run, slot_frame};
+    use super::{Slot, cleaned, no_batch, run, slot_frame};
     use crate::mesh::UvConvention;
 
-    /// The f32 frames computed eight vertices at a time are the scalar code's, bit for bit,
-    /// with the same split and report, on meshes where every kind of lane occurs (random
-    /// UVs wind both ways, so most vertices have both orientations' slots).
+    /// The f32 frames, with the faces' terms and the vertices' frames computed eight at a
+    /// time, are the scalar code's (the per-face loop alone, `slot_frame` per vertex), bit
+    /// for bit, with the same split and report, for every weighting, in both UV
+    /// conventions, on meshes where every kind of lane occurs (random UVs wind both ways,
+    /// so most vertices have both orientations' slots; every eleventh face has no UV area,
+    /// and repeated vertices make degenerate ones).
     #[test]
     fn batched_frames_equal_the_scalar_frames() {
-        let (angle, bl) = (FaceWeighting::Angle, UvConvention::BottomLeft);
-        for_each_awkward_input(TangentMethod::Lengyel(angle), bl, |seed, input| {
-            let batched = super::generate(input, angle, Precision::F32);
-            let scalar = run::<glam::Vec3>(input, angle, |t_sums, b_sums, tag| {
-                let mut missing = false;
-                let t = (0..t_sums.len())
-                    .map(|v| {
-                        let slot = Slot {
-                            t: t_sums[v].truncate(),
-                            b: b_sums[v],
-                        };
-                        let n = input.normals[v];
-                        let f = (tag[v] != 0).then(|| slot_frame(&slot, n)).flatten();
-                        f.and_then(cleaned).unwrap_or_else(|| {
-                            missing = true;
-                            Vec4::NAN
+        let weightings = [
+            FaceWeighting::Uniform,
+            FaceWeighting::Area,
+            FaceWeighting::Angle,
+        ];
+        let conventions = [UvConvention::BottomLeft, UvConvention::TopLeft];
+        for (weighting, convention) in weightings
+            .into_iter()
+            .flat_map(|w| conventions.map(|c| (w, c)))
+        {
+            let method = TangentMethod::Lengyel(weighting);
+            for_each_awkward_input(method, convention, |seed, input| {
+                let batched = super::generate(input, weighting, Precision::F32);
+                let per_vertex = |t_sums: Vec<Vec4>, b_sums: &[glam::Vec3], tag: &[u8]| {
+                    let mut missing = false;
+                    let t = (0..t_sums.len())
+                        .map(|v| {
+                            let slot = Slot {
+                                t: t_sums[v].truncate(),
+                                b: b_sums[v],
+                            };
+                            let n = input.normals[v];
+                            let f = (tag[v] != 0).then(|| slot_frame(&slot, n)).flatten();
+                            f.and_then(cleaned).unwrap_or_else(|| {
+                                missing = true;
+                                Vec4::NAN
+                            })
                         })
-                    })
-                    .collect();
-                (t, missing)
+                        .collect();
+                    (t, missing)
+                };
+                let scalar = run::<glam::Vec3>(input, weighting, no_batch, per_vertex);
+                let what = format!("{weighting:?} {convention:?} seed {seed}");
+                assert_eq!(bits(&batched), bits(&scalar), "{what}");
+                assert_eq!(batched.remapped, scalar.remapped, "{what}");
+                assert_eq!(batched.report, scalar.report, "{what}");
+                assert!(
+                    !scalar.report.zero_uv_area_triangles.is_empty(),
+                    "{what}: no zero-UV-area face"
+                );
             });
-            assert_eq!(bits(&batched), bits(&scalar), "seed {seed}");
-            assert_eq!(batched.remapped, scalar.remapped, "seed {seed}");
-            assert_eq!(batched.report, scalar.report, "seed {seed}");
-        });
+        }
     }
 }

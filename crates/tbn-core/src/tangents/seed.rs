@@ -22,7 +22,7 @@
 
 use glam::{DVec3, Vec3, Vec4};
 
-use super::face_derivatives::solve;
+use super::face_derivatives::{solve, solve_lanes};
 use super::lanes;
 use super::vector::{Sums, Vector, uv};
 use super::{Precision, Prepared, TangentFrames, TangentMethod, TangentReport};
@@ -31,7 +31,9 @@ pub(crate) fn generate(input: &Prepared<'_>, precision: Precision) -> TangentFra
     match precision {
         Precision::F32 => {
             // The sums are kept in the output's buffer and become the frames in place.
-            let (sums, report) = accumulate::<Vec3>(input);
+            let batch =
+                |first, sums: &mut _, report: &mut _| accumulate_lanes(input, first, sums, report);
+            let (sums, report) = accumulate::<Vec3>(input, batch);
             let normals = input.normals;
             // Steps 3–4 eight vertices at a time: the bits of `frame`, faster.
             let batch = |sums: &[Vec4], base: usize| {
@@ -54,20 +56,73 @@ pub(crate) fn generate(input: &Prepared<'_>, precision: Precision) -> TangentFra
             )
         }
         Precision::F64 => {
-            let (sums, report) = accumulate::<DVec3>(input);
+            let (sums, report) = accumulate::<DVec3>(input, no_batch);
             let frame_of = |v| frame(input.normals[v], sums[v]);
             super::frames_per_vertex(TangentMethod::Seed, input, frame_of, report)
         }
     }
 }
 
-/// Steps 1–2: the unweighted sum of the faces' ∂P/∂u at every vertex.
-fn accumulate<V: Vector>(input: &Prepared<'_>) -> (V::Sums, TangentReport) {
+/// Steps 1–2 for the [`lanes::LANES`] finite triangles from `first`, in f32, eight at a
+/// time: the per-face loop of [`accumulate`] lane by lane, with the same operations, the
+/// same additions in the same order and the same report (see [`solve_lanes`]).
+fn accumulate_lanes(
+    input: &Prepared<'_>,
+    first: usize,
+    t_sum: &mut Vec<Vec4>,
+    report: &mut TangentReport,
+) -> bool {
+    let uvs = input.uv_reader();
+    let f = solve_lanes(&input.positions, |i| uvs.get(i), input.indices, first);
+    let c = lanes::cross(&f.e1, &f.e2);
+    let cc = lanes::dot(&c, &c);
+    for (l, &cc) in cc.iter().enumerate() {
+        let face = (first + l) as u32;
+        if cc == 0.0 {
+            report.degenerate_triangles.push(face);
+        }
+        if !f.solved[l] {
+            report.zero_uv_area_triangles.push(face);
+            continue;
+        }
+        let dp_du = Vec3::new(f.dp_du[0][l], f.dp_du[1][l], f.dp_du[2][l]);
+        for &v in &f.corners[l] {
+            t_sum.add(v, dp_du);
+        }
+    }
+    true
+}
+
+/// The `batch` of [`accumulate`] that declines every chunk: the per-face loop alone.
+fn no_batch<S>(_: usize, _: &mut S, _: &mut TangentReport) -> bool {
+    false
+}
+
+/// Steps 1–2: the unweighted sum of the faces' ∂P/∂u at every vertex, with
+/// `batch(first, sums, report)` given the full chunks of finite triangles first (see
+/// [`accumulate_lanes`]; the per-face loop takes the rest, and every chunk from the first
+/// it declines).
+fn accumulate<V: Vector>(
+    input: &Prepared<'_>,
+    mut batch: impl FnMut(usize, &mut V::Sums, &mut TangentReport) -> bool,
+) -> (V::Sums, TangentReport) {
     let n = input.positions.len();
     let mut t_sum = V::Sums::zeroed(n);
     let mut report = TangentReport::default();
     let (positions, uvs) = (&*input.positions, input.uv_reader());
-    for (f, tri) in input.indices.chunks_exact(3).enumerate() {
+    let faces = input.indices.len() / 3;
+    // Full chunks of finite triangles go to `batch` first (which may decline them).
+    let batched = if input.all_finite {
+        let full = faces - faces % lanes::LANES;
+        let mut done = 0;
+        while done < full && batch(done, &mut t_sum, &mut report) {
+            done += lanes::LANES;
+        }
+        done
+    } else {
+        0
+    };
+    for (f, tri) in input.indices.chunks_exact(3).enumerate().skip(batched) {
         if !input.all_finite && !input.triangle_is_finite(f) {
             report.non_finite_triangles.push(f as u32);
             continue;
@@ -116,12 +171,39 @@ mod tests {
     use super::super::face_derivatives::solve;
     use super::super::lanes::testing::{bits, for_each_awkward_input};
     use super::super::{Precision, TangentMethod};
-    use super::{frame, generate};
+    use super::{accumulate, accumulate_lanes, frame, generate, no_batch};
     use crate::mesh::UvConvention;
 
+    /// Summed eight faces at a time, the sums and the report are the per-face loop's, bit
+    /// for bit, in both UV conventions, on meshes with zero-UV-area and degenerate faces.
+    #[test]
+    fn batched_sums_equal_the_per_face_loop() {
+        for convention in [UvConvention::TopLeft, UvConvention::BottomLeft] {
+            for_each_awkward_input(TangentMethod::Seed, convention, |seed, input| {
+                let batch = |first, sums: &mut _, report: &mut _| {
+                    accumulate_lanes(input, first, sums, report)
+                };
+                let (batched, batched_report) = accumulate::<Vec3>(input, batch);
+                let (scalar, scalar_report) = accumulate::<Vec3>(input, no_batch);
+                let bits = |s: &[glam::Vec4]| {
+                    s.iter()
+                        .map(|v| v.to_array().map(f32::to_bits))
+                        .collect::<Vec<_>>()
+                };
+                assert_eq!(bits(&batched), bits(&scalar), "{convention:?} seed {seed}");
+                assert_eq!(batched_report, scalar_report, "{convention:?} seed {seed}");
+                assert!(
+                    !scalar_report.zero_uv_area_triangles.is_empty()
+                        && !scalar_report.degenerate_triangles.is_empty(),
+                    "{convention:?} seed {seed}: {scalar_report:?}"
+                );
+            });
+        }
+    }
+
     /// The f32 frames, summed in the output's lanes and computed eight vertices at a time,
-    /// are the plain scalar code's (`Vec3` sums, `frame` per vertex), bit for bit, and so
-    /// is the report, on meshes where every kind of lane occurs.
+    /// are the plain scalar code's (`Vec3` sums, `frame` per vertex), bit for bit, on meshes
+    /// where every kind of lane occurs.
     #[test]
     fn batched_frames_equal_the_scalar_frames() {
         for_each_awkward_input(TangentMethod::Seed, UvConvention::TopLeft, |seed, input| {
