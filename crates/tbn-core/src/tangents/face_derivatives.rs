@@ -44,6 +44,7 @@ pub(crate) fn solve<V: Vector>(p: [V; 3], uv: [[V::S; 2]; 3]) -> Option<FaceDeri
 }
 
 /// [`LANES`] consecutive triangles and their solves, component-major (see [`lanes`]).
+#[derive(Default)]
 pub(crate) struct FaceLanes {
     /// Each triangle's vertex indices.
     pub corners: [[usize; 3]; LANES],
@@ -64,7 +65,8 @@ pub(crate) struct FaceLanes {
 }
 
 /// [`solve`] for triangles `first..first + LANES` of `indices` (which must all be there),
-/// in f32, eight at a time: lane by lane the operations of [`solve`] on `Vec3` in the same
+/// in f32, eight at a time, into `f` (every field written; one `f` serves every chunk, as
+/// a returned struct was copied per call): lane by lane the operations of [`solve`] on `Vec3` in the same
 /// order, so the same bits (the vector division and comparisons round and compare as the
 /// scalar ones). `uv(i)` reads UV `i` v up.
 #[inline(always)]
@@ -73,50 +75,37 @@ pub(crate) fn solve_lanes(
     uv: impl Fn(usize) -> Vec2,
     indices: &[u32],
     first: usize,
-) -> FaceLanes {
+    f: &mut FaceLanes,
+) {
     let tri = &indices[3 * first..3 * (first + LANES)];
-    let mut corners = [[0; 3]; LANES];
-    let mut p = [[[0.0; LANES]; 3]; 3];
     let mut t = [[[0.0; LANES]; 2]; 3];
     for l in 0..LANES {
         for k in 0..3 {
             let i = tri[3 * l + k] as usize;
-            corners[l][k] = i;
+            f.corners[l][k] = i;
             let (q, w) = (positions[i], uv(i));
-            (p[k][0][l], p[k][1][l], p[k][2][l]) = (q.x, q.y, q.z);
+            (f.p[k][0][l], f.p[k][1][l], f.p[k][2][l]) = (q.x, q.y, q.z);
             (t[k][0][l], t[k][1][l]) = (w.x, w.y);
         }
     }
-    let e1 = lanes::sub(&p[1], &p[0]);
-    let e2 = lanes::sub(&p[2], &p[0]);
-    let mut dp_du = [[0.0; LANES]; 3];
-    let mut dp_dv = [[0.0; LANES]; 3];
-    let mut det = [0.0; LANES];
-    let mut solved = [false; LANES];
+    f.e1 = lanes::sub(&f.p[1], &f.p[0]);
+    f.e2 = lanes::sub(&f.p[2], &f.p[0]);
+    let (e1, e2) = (&f.e1, &f.e2);
     for l in 0..LANES {
         let du1 = t[1][0][l] - t[0][0][l];
         let dv1 = t[1][1][l] - t[0][1][l];
         let du2 = t[2][0][l] - t[0][0][l];
         let dv2 = t[2][1][l] - t[0][1][l];
-        det[l] = du1 * dv2 - dv1 * du2;
-        let r = 1.0 / det[l];
-        let mut finite = det[l] != 0.0 && det[l].is_finite();
+        let det = du1 * dv2 - dv1 * du2;
+        f.det[l] = det;
+        let r = 1.0 / det;
+        let mut finite = det != 0.0 && det.is_finite();
         for axis in 0..3 {
-            dp_du[axis][l] = (e1[axis][l] * dv2 - e2[axis][l] * dv1) * r;
-            dp_dv[axis][l] = (e2[axis][l] * du1 - e1[axis][l] * du2) * r;
-            finite &= dp_du[axis][l].is_finite() && dp_dv[axis][l].is_finite();
+            f.dp_du[axis][l] = (e1[axis][l] * dv2 - e2[axis][l] * dv1) * r;
+            f.dp_dv[axis][l] = (e2[axis][l] * du1 - e1[axis][l] * du2) * r;
+            finite &= f.dp_du[axis][l].is_finite() && f.dp_dv[axis][l].is_finite();
         }
-        solved[l] = finite;
-    }
-    FaceLanes {
-        corners,
-        p,
-        e1,
-        e2,
-        dp_du,
-        dp_dv,
-        det,
-        solved,
+        f.solved[l] = finite;
     }
 }
 
@@ -125,7 +114,7 @@ mod tests {
     use glam::{Vec2, Vec3};
 
     use super::super::lanes::{LANES, testing::xorshift};
-    use super::{solve, solve_lanes};
+    use super::{FaceLanes, solve, solve_lanes};
 
     /// Eight at a time, each triangle's solve is `solve`'s, bit for bit, and solved exactly
     /// where `solve` returns `Some`, on triangles of every kind: ordinary, zero UV area,
@@ -158,7 +147,8 @@ mod tests {
         }
         let mut kinds = [0; 2];
         for first in (0..n).step_by(LANES) {
-            let lanes = solve_lanes(&positions, |i| uvs[i], &indices, first);
+            let mut lanes = FaceLanes::default();
+            solve_lanes(&positions, |i| uvs[i], &indices, first, &mut lanes);
             for l in 0..LANES {
                 let i = [0, 1, 2].map(|k| indices[3 * (first + l) + k] as usize);
                 let scalar = solve(i.map(|i| positions[i]), i.map(|i| uvs[i].to_array()));

@@ -19,7 +19,7 @@ use std::collections::HashMap;
 use glam::{DVec3, Vec3, Vec4};
 
 use super::assemble::{Fallback, Splitter, cleaned, corner_frame, fill_missing, finish};
-use super::face_derivatives::{FaceDerivatives, solve, solve_lanes};
+use super::face_derivatives::{FaceDerivatives, FaceLanes, solve, solve_lanes};
 use super::lanes;
 use super::vector::{Real, Sums, Vector, uv};
 use super::{FaceWeighting, Precision, Prepared, TangentFrames, TangentMethod, TangentReport};
@@ -32,8 +32,9 @@ pub(crate) fn generate(
     let normals = input.normals;
     match precision {
         Precision::F32 => {
+            let mut lanes = FaceLanes::default();
             let faces = |first, terms: &mut _, weights: &mut _, report: &mut _| {
-                terms_in_lanes(input, weighting, first, terms, weights, report)
+                terms_in_lanes(input, weighting, first, &mut lanes, terms, weights, report)
             };
             run::<Vec3>(input, weighting, faces, |t_sums, b_sums, tag| {
                 // In place, eight vertices at a time: the bits of `slot_frame`, faster.
@@ -168,12 +169,13 @@ fn terms_in_lanes(
     input: &Prepared<'_>,
     weighting: FaceWeighting,
     first: usize,
+    f: &mut FaceLanes,
     terms: &mut Vec<Term<Vec3>>,
     weights: &mut Weights<Vec3>,
     report: &mut TangentReport,
 ) -> bool {
     let uvs = input.uv_reader();
-    let f = solve_lanes(&input.positions, |i| uvs.get(i), input.indices, first);
+    solve_lanes(&input.positions, |i| uvs.get(i), input.indices, first, f);
     let c = lanes::cross(&f.e1, &f.e2);
     let area2 = lanes::dot(&c, &c).map(f32::sqrt);
     let cosines = (weighting == FaceWeighting::Angle).then(|| {
@@ -221,7 +223,7 @@ fn terms_in_lanes(
 fn run<V: Vector>(
     input: &Prepared<'_>,
     weighting: FaceWeighting,
-    batch: impl Fn(usize, &mut Vec<Term<V>>, &mut Weights<V>, &mut TangentReport) -> bool,
+    mut batch: impl FnMut(usize, &mut Vec<Term<V>>, &mut Weights<V>, &mut TangentReport) -> bool,
     per_vertex: impl FnOnce(V::Sums, &[V], &[u8]) -> (Vec<Vec4>, bool),
 ) -> TangentFrames {
     let n = input.positions.len();

@@ -22,7 +22,7 @@
 
 use glam::{DVec3, Vec3, Vec4};
 
-use super::face_derivatives::{solve, solve_lanes};
+use super::face_derivatives::{FaceLanes, solve, solve_lanes};
 use super::lanes;
 use super::vector::{Sums, Vector, uv};
 use super::{Precision, Prepared, TangentFrames, TangentMethod, TangentReport};
@@ -31,8 +31,10 @@ pub(crate) fn generate(input: &Prepared<'_>, precision: Precision) -> TangentFra
     match precision {
         Precision::F32 => {
             // The sums are kept in the output's buffer and become the frames in place.
-            let batch =
-                |first, sums: &mut _, report: &mut _| accumulate_lanes(input, first, sums, report);
+            let mut lanes = FaceLanes::default();
+            let batch = |first, sums: &mut _, report: &mut _| {
+                accumulate_lanes(input, first, &mut lanes, sums, report)
+            };
             let (sums, report) = accumulate::<Vec3>(input, batch);
             let normals = input.normals;
             // Steps 3–4 eight vertices at a time: the bits of `frame`, faster.
@@ -69,11 +71,12 @@ pub(crate) fn generate(input: &Prepared<'_>, precision: Precision) -> TangentFra
 fn accumulate_lanes(
     input: &Prepared<'_>,
     first: usize,
+    f: &mut FaceLanes,
     t_sum: &mut Vec<Vec4>,
     report: &mut TangentReport,
 ) -> bool {
     let uvs = input.uv_reader();
-    let f = solve_lanes(&input.positions, |i| uvs.get(i), input.indices, first);
+    solve_lanes(&input.positions, |i| uvs.get(i), input.indices, first, f);
     let c = lanes::cross(&f.e1, &f.e2);
     let cc = lanes::dot(&c, &c);
     for (l, &cc) in cc.iter().enumerate() {
@@ -171,7 +174,7 @@ mod tests {
     use super::super::face_derivatives::solve;
     use super::super::lanes::testing::{bits, for_each_awkward_input};
     use super::super::{Precision, TangentMethod};
-    use super::{accumulate, accumulate_lanes, frame, generate, no_batch};
+    use super::{FaceLanes, accumulate, accumulate_lanes, frame, generate, no_batch};
     use crate::mesh::UvConvention;
 
     /// Summed eight faces at a time, the sums and the report are the per-face loop's, bit
@@ -180,8 +183,9 @@ mod tests {
     fn batched_sums_equal_the_per_face_loop() {
         for convention in [UvConvention::TopLeft, UvConvention::BottomLeft] {
             for_each_awkward_input(TangentMethod::Seed, convention, |seed, input| {
+                let mut lanes = FaceLanes::default();
                 let batch = |first, sums: &mut _, report: &mut _| {
-                    accumulate_lanes(input, first, sums, report)
+                    accumulate_lanes(input, first, &mut lanes, sums, report)
                 };
                 let (batched, batched_report) = accumulate::<Vec3>(input, batch);
                 let (scalar, scalar_report) = accumulate::<Vec3>(input, no_batch);
