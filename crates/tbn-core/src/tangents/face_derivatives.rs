@@ -99,13 +99,16 @@ pub(crate) fn solve_lanes(
         let det = du1 * dv2 - dv1 * du2;
         f.det[l] = det;
         let r = 1.0 / det;
-        let mut finite = det != 0.0 && det.is_finite();
+        // `x · 0` is ±0 for a finite x and NaN for infinity or NaN, so the sum is zero
+        // exactly when all seven values are finite: `solve`'s tests as vector arithmetic
+        // (`is_finite` per value compiles to a per-lane integer test).
+        let mut zero_if_finite = det * 0.0;
         for axis in 0..3 {
             f.dp_du[axis][l] = (e1[axis][l] * dv2 - e2[axis][l] * dv1) * r;
             f.dp_dv[axis][l] = (e2[axis][l] * du1 - e1[axis][l] * du2) * r;
-            finite &= f.dp_du[axis][l].is_finite() && f.dp_dv[axis][l].is_finite();
+            zero_if_finite += f.dp_du[axis][l] * 0.0 + f.dp_dv[axis][l] * 0.0;
         }
-        f.solved[l] = finite;
+        f.solved[l] = (det != 0.0) & (zero_if_finite == 0.0);
     }
 }
 
