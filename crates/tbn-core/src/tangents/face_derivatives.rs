@@ -65,10 +65,10 @@ pub(crate) struct FaceLanes {
 }
 
 /// [`solve`] for triangles `first..first + LANES` of `indices` (which must all be there),
-/// in f32, eight at a time, into `f` (every field written; one `f` serves every chunk, as
-/// a returned struct was copied per call): lane by lane the operations of [`solve`] on `Vec3` in the same
-/// order, so the same bits (the vector division and comparisons round and compare as the
-/// scalar ones). `uv(i)` reads UV `i` v up.
+/// in f32, eight at a time, into `f` (every field is written, so one `f` serves every
+/// chunk): lane by lane the operations of [`solve`] on `Vec3` in the same order, so the
+/// same bits (the vector division and comparisons round and compare as the scalar ones).
+/// `uv(i)` reads UV `i` v up.
 #[inline(always)]
 pub(crate) fn solve_lanes(
     positions: &[Vec3],
@@ -108,6 +108,8 @@ pub(crate) fn solve_lanes(
             f.dp_dv[axis][l] = (e2[axis][l] * du1 - e1[axis][l] * du2) * r;
             zero_if_finite += f.dp_du[axis][l] * 0.0 + f.dp_dv[axis][l] * 0.0;
         }
+        // (`det != 0` is implied, as 1/0 is infinite and so are or NaN the derivatives;
+        // it stays to read as `solve`.)
         f.solved[l] = (det != 0.0) & (zero_if_finite == 0.0);
     }
 }
@@ -120,9 +122,10 @@ mod tests {
     use super::{FaceLanes, solve, solve_lanes};
 
     /// Eight at a time, each triangle's solve is `solve`'s, bit for bit, and solved exactly
-    /// where `solve` returns `Some`, on triangles of every kind: ordinary, zero UV area,
-    /// UV areas so small (or positions so large) that the derivatives overflow, repeated
-    /// and huge corners, subnormal edges.
+    /// where `solve` returns `Some`, on triangles of every kind (`kind = t % 8`): ordinary;
+    /// zero UV area (three equal UVs); a subnormal UV area, whose reciprocal overflows;
+    /// huge positions, whose derivatives overflow on some faces; subnormal edges; two
+    /// corners at one position (no area in space); huge UVs, whose determinant overflows.
     #[test]
     fn lanes_solve_as_the_scalar_solve() {
         let mut bits = xorshift(0x5eed);
@@ -130,48 +133,65 @@ mod tests {
         let n = 64 * LANES;
         let mut positions = Vec::new();
         let mut uvs = Vec::new();
-        for i in 0..3 * n {
-            let scale = match i % 13 {
-                0 => 1e38,
-                1 => 1e-40,
-                _ => 1.0,
-            };
-            positions.push(Vec3::new(unit(), unit(), unit()) * scale);
-            uvs.push(match i % 7 {
-                0 => Vec2::splat(0.25),
-                1 => Vec2::new(unit(), 0.5) * 1e-30,
-                _ => Vec2::new(unit(), unit()),
-            });
+        let mut indices = Vec::new();
+        for t in 0..n {
+            let uv0 = Vec2::new(unit(), unit());
+            for k in 0..3 {
+                let p = Vec3::new(unit(), unit(), unit());
+                let uv = Vec2::new(unit(), unit());
+                let (p, uv) = match t % 8 {
+                    1 => (p, uv0),
+                    2 => (p, uv * 1e-20),
+                    3 => (p * 3e38, uv),
+                    4 => (p * 1e-40, uv),
+                    6 => (p, uv * 1e30),
+                    _ => (p, uv),
+                };
+                // Kind 5's third corner sits on its first, with a UV of its own.
+                let p = if t % 8 == 5 && k == 2 {
+                    positions[3 * t]
+                } else {
+                    p
+                };
+                positions.push(p);
+                uvs.push(uv);
+                indices.push((3 * t + k) as u32);
+            }
         }
-        let mut indices: Vec<u32> = (0..3 * n as u32).collect();
-        // Some triangles repeat a corner (zero area), some share all of their UVs.
-        for t in (0..n).step_by(5) {
-            indices[3 * t + 2] = indices[3 * t];
-        }
-        let mut kinds = [0; 2];
+        // Per kind: [unsolved, solved].
+        let mut kinds = [[0; 2]; 8];
         for first in (0..n).step_by(LANES) {
-            let mut lanes = FaceLanes::default();
-            solve_lanes(&positions, |i| uvs[i], &indices, first, &mut lanes);
+            let mut batch = FaceLanes::default();
+            solve_lanes(&positions, |i| uvs[i], &indices, first, &mut batch);
             for l in 0..LANES {
                 let i = [0, 1, 2].map(|k| indices[3 * (first + l) + k] as usize);
                 let scalar = solve(i.map(|i| positions[i]), i.map(|i| uvs[i].to_array()));
-                assert_eq!(lanes.corners[l], i);
-                assert_eq!(lanes.solved[l], scalar.is_some(), "face {}", first + l);
-                kinds[usize::from(lanes.solved[l])] += 1;
+                assert_eq!(batch.corners[l], i);
+                assert_eq!(batch.solved[l], scalar.is_some(), "face {}", first + l);
+                kinds[(first + l) % 8][usize::from(batch.solved[l])] += 1;
                 if let Some(d) = scalar {
                     let at = |v: &super::Lane3| Vec3::new(v[0][l], v[1][l], v[2][l]);
                     assert_eq!(
-                        at(&lanes.dp_du).to_array().map(f32::to_bits),
+                        at(&batch.dp_du).to_array().map(f32::to_bits),
                         d.dp_du.to_array().map(f32::to_bits)
                     );
                     assert_eq!(
-                        at(&lanes.dp_dv).to_array().map(f32::to_bits),
+                        at(&batch.dp_dv).to_array().map(f32::to_bits),
                         d.dp_dv.to_array().map(f32::to_bits)
                     );
-                    assert_eq!(lanes.det[l].to_bits(), d.det.to_bits());
+                    assert_eq!(batch.det[l].to_bits(), d.det.to_bits());
                 }
             }
         }
-        assert!(kinds[0] > n / 5 && kinds[1] > n / 3, "{kinds:?}");
+        let per_kind = n / 8;
+        for (kind, &[unsolved, solved]) in kinds.iter().enumerate() {
+            match kind {
+                // No area, an overflowing reciprocal, an overflowing determinant.
+                1 | 2 | 6 => assert_eq!(unsolved, per_kind, "kind {kind}"),
+                // Some derivatives overflow, others do not.
+                3 => assert!(unsolved > 0 && solved > 0, "kind 3: {unsolved} / {solved}"),
+                _ => assert_eq!(solved, per_kind, "kind {kind}"),
+            }
+        }
     }
 }

@@ -138,10 +138,10 @@ pub(crate) fn per_vertex(
     for base in (0..full).step_by(LANES) {
         let (t, w) = batch(&sums, base);
         let l2 = dot(&t, &t);
-        // `cleaned` keeps a frame as it is where `t` is finite, `l2 > 0` and
-        // `|l2 − 1| ≤ 1e-6`: the last alone, as an infinite or NaN component makes `l2`
-        // infinite or NaN, and it bounds `l2` away from 0 (one vector comparison instead
-        // of a per-lane integer test for each component).
+        // `cleaned` keeps a frame as it is where it is finite and `|l2 − 1| ≤ 1e-6` (w is
+        // finite, and ±1 already: `batch` gives ±1): the second test alone, as an infinite
+        // or NaN component makes `l2` infinite or NaN (one vector comparison instead of a
+        // per-lane integer test for each component).
         let mut kept = [false; LANES];
         for l in 0..LANES {
             kept[l] = (l2[l] - 1.0).abs() <= 1e-6;

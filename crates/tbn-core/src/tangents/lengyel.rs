@@ -32,11 +32,19 @@ pub(crate) fn generate(
     let normals = input.normals;
     match precision {
         Precision::F32 => {
-            let mut lanes = FaceLanes::default();
-            let faces = |first, terms: &mut _, weights: &mut _, report: &mut _| {
-                terms_in_lanes(input, weighting, first, &mut lanes, terms, weights, report)
+            let mut face_lanes = FaceLanes::default();
+            let batch_faces = |first, terms: &mut _, weights: &mut _, report: &mut _| {
+                terms_in_lanes(
+                    input,
+                    weighting,
+                    first,
+                    &mut face_lanes,
+                    terms,
+                    weights,
+                    report,
+                )
             };
-            run::<Vec3>(input, weighting, faces, |t_sums, b_sums, tag| {
+            run::<Vec3>(input, weighting, batch_faces, |t_sums, b_sums, tag| {
                 // In place, eight vertices at a time: the bits of `slot_frame`, faster.
                 let batch = |sums: &[Vec4], base: usize| {
                     let n = lanes::gather(normals, base);
@@ -178,17 +186,22 @@ fn terms_in_lanes(
     solve_lanes(&input.positions, |i| uvs.get(i), input.indices, first, f);
     let c = lanes::cross(&f.e1, &f.e2);
     let area2 = lanes::dot(&c, &c).map(f32::sqrt);
-    let cosines = (weighting == FaceWeighting::Angle).then(|| {
-        // As `weights_or_cosines`: the three edges normalised once each.
-        let e01 = lanes::normalize_or_zero(&f.e1);
-        let e02 = lanes::normalize_or_zero(&f.e2);
-        let e12 = lanes::normalize_or_zero(&lanes::sub(&f.p[2], &f.p[1]));
-        [
-            lanes::dot(&e01, &e02),
-            lanes::dot(&e12, &e01).map(|d| -d),
-            lanes::dot(&e02, &e12),
-        ]
-    });
+    // Per corner, the weight of every lane's face (cosines for angle weighting).
+    let corner_weights: [[f32; lanes::LANES]; 3] = match weighting {
+        FaceWeighting::Uniform => [[1.0; lanes::LANES]; 3],
+        FaceWeighting::Area => [area2; 3],
+        FaceWeighting::Angle => {
+            // As `weights_or_cosines`: the three edges normalised once each.
+            let e01 = lanes::normalize_or_zero(&f.e1);
+            let e02 = lanes::normalize_or_zero(&f.e2);
+            let e12 = lanes::normalize_or_zero(&lanes::sub(&f.p[2], &f.p[1]));
+            [
+                lanes::dot(&e01, &e02),
+                lanes::dot(&e12, &e01).map(|d| -d),
+                lanes::dot(&e02, &e12),
+            ]
+        }
+    };
     let t = lanes::normalize_or_zero(&f.dp_du);
     let b = lanes::normalize_or_zero(&f.dp_dv);
     let at = |v: &lanes::Lane3, l: usize| Vec3::new(v[0][l], v[1][l], v[2][l]);
@@ -201,11 +214,8 @@ fn terms_in_lanes(
             report.zero_uv_area_triangles.push(face);
             continue;
         }
-        weights[terms.len()] = match (weighting, &cosines) {
-            (FaceWeighting::Angle, Some(c)) => [c[0][l], c[1][l], c[2][l]],
-            (FaceWeighting::Area, _) => [area2[l]; 3],
-            _ => [1.0; 3],
-        };
+        let w = &corner_weights;
+        weights[terms.len()] = [w[0][l], w[1][l], w[2][l]];
         terms.push(Term {
             i: f.corners[l],
             s: 1 + u8::from(f.det[l] < 0.0),
@@ -372,6 +382,7 @@ mod tests {
         {
             let method = TangentMethod::Lengyel(weighting);
             for_each_awkward_input(method, convention, |seed, input| {
+                assert!(input.all_finite, "seed {seed}: the batches would not run");
                 let batched = super::generate(input, weighting, Precision::F32);
                 let per_vertex = |t_sums: Vec<Vec4>, b_sums: &[glam::Vec3], tag: &[u8]| {
                     let mut missing = false;

@@ -31,9 +31,9 @@ pub(crate) fn generate(input: &Prepared<'_>, precision: Precision) -> TangentFra
     match precision {
         Precision::F32 => {
             // The sums are kept in the output's buffer and become the frames in place.
-            let mut lanes = FaceLanes::default();
+            let mut face_lanes = FaceLanes::default();
             let batch = |first, sums: &mut _, report: &mut _| {
-                accumulate_lanes(input, first, &mut lanes, sums, report)
+                accumulate_lanes(input, first, &mut face_lanes, sums, report)
             };
             let (sums, report) = accumulate::<Vec3>(input, batch);
             let normals = input.normals;
@@ -183,9 +183,10 @@ mod tests {
     fn batched_sums_equal_the_per_face_loop() {
         for convention in [UvConvention::TopLeft, UvConvention::BottomLeft] {
             for_each_awkward_input(TangentMethod::Seed, convention, |seed, input| {
-                let mut lanes = FaceLanes::default();
+                assert!(input.all_finite, "seed {seed}: the batches would not run");
+                let mut face_lanes = FaceLanes::default();
                 let batch = |first, sums: &mut _, report: &mut _| {
-                    accumulate_lanes(input, first, &mut lanes, sums, report)
+                    accumulate_lanes(input, first, &mut face_lanes, sums, report)
                 };
                 let (batched, batched_report) = accumulate::<Vec3>(input, batch);
                 let (scalar, scalar_report) = accumulate::<Vec3>(input, no_batch);
