@@ -354,24 +354,34 @@ fn simple_fan(v: usize, slots: &[u32], geo: &Geometry<'_>) -> Result<Option<Vec4
             }
         }
     }
-    // Connected: walking back from member 0 (to the open fan's first member, or around
-    // the closed fan to 0 again) and then forward reaches every member.
-    let mut first = 0usize;
-    let mut steps = 0;
-    while pred[first] != NONE && pred[first] != 0 && steps < k {
-        first = pred[first] as usize;
-        steps += 1;
-    }
-    let closed = pred[first] != NONE;
-    let mut succ = [NONE; SIMPLE];
+    let live = (1u32 << k) - 1;
+    let (mut has_pred, mut is_pred) = (0u32, 0u32);
     for (m, &p) in pred[..k].iter().enumerate() {
         if p != NONE {
-            succ[p as usize] = m as u32;
+            has_pred |= 1 << m;
+            is_pred |= 1 << p;
         }
     }
-    let (mut at, mut reached) = (first, 1);
-    while succ[at] != NONE && succ[at] as usize != first && reached <= k {
-        at = succ[at] as usize;
+    // pred is one-to-one, so the members form chains and cycles. Connected: one cycle
+    // through every member (closed), or one chain, whose first member has no pred and
+    // whose last is nobody's pred (open); walking pred back from the last member (or
+    // around from member 0) reaches all k.
+    // (A second chain leaves the walk short: no separate test for a second start.)
+    let starts = live & !has_pred;
+    let closed = starts == 0;
+    let first = if closed {
+        0
+    } else {
+        starts.trailing_zeros() as usize
+    };
+    let from = if closed {
+        0
+    } else {
+        (live & !is_pred).trailing_zeros() as usize
+    };
+    let (mut at, mut reached) = (from, 1);
+    while pred[at] != NONE && pred[at] as usize != from && reached <= k {
+        at = pred[at] as usize;
         reached += 1;
     }
     if reached != k {
@@ -629,6 +639,65 @@ mod tests {
             }
         }
         assert!(ran > 2000, "the direct path ran on {ran} of 3000");
+    }
+
+    /// The simple fan takes one open or closed manifold fan, and declines two fans at one
+    /// vertex (two cycles, two chains, a chain and a cycle), which `groups::fan` solves.
+    #[test]
+    fn simple_fan_takes_one_open_or_closed_fan_only() {
+        use super::super::evaluate::{Geometry, Tris};
+        use super::simple_fan;
+        use crate::mesh::MeshView;
+        let fan = |rings: &[(u32, bool)]| {
+            let (mut p, mut uv, mut idx) = (vec![Vec3::ZERO], vec![Vec2::splat(0.5)], vec![]);
+            for (r, &(k, closed)) in rings.iter().enumerate() {
+                let base = p.len() as u32;
+                let ring = if closed { k } else { k + 1 };
+                let sweep = if closed { 1.0 } else { 0.8 } * std::f32::consts::TAU;
+                for i in 0..ring {
+                    let a = i as f32 / ring as f32 * sweep;
+                    // Each ring a little higher, so that no two vertices weld.
+                    p.push(Vec3::new(a.cos(), a.sin(), 0.1 * r as f32));
+                    uv.push(Vec2::new(0.5 + 0.3 * a.cos(), 0.5 + 0.3 * a.sin()));
+                }
+                for i in 0..k {
+                    let next = if closed { (i + 1) % ring } else { i + 1 };
+                    idx.extend_from_slice(&[0, base + i, base + next]);
+                }
+            }
+            let normals = vec![Vec3::Z; p.len()];
+            let view = MeshView {
+                positions: &p,
+                normals: &normals,
+                uvs: &uv,
+                indices: &idx,
+                uv_convention: UvConvention::BottomLeft,
+            };
+            let input = Prepared::new(view, TangentMethod::MikkTSpace, true).expect("valid");
+            let (tri_w, _) = input.indices.as_chunks::<3>();
+            let geo = Geometry {
+                tris: Tris::Window {
+                    first: 0,
+                    tris: &[],
+                    uvs: input.uv_reader(),
+                },
+                tri_w,
+                positions: &input.positions,
+                normals: input.normals,
+            };
+            let slots: Vec<u32> = (0..idx.len() as u32)
+                .filter(|&c| idx[c as usize] == 0)
+                .collect();
+            simple_fan(0, &slots, &geo).expect("no group-with-any triangle")
+        };
+        assert!(fan(&[(6, true)]).is_some(), "closed");
+        assert!(fan(&[(5, false)]).is_some(), "open");
+        assert!(fan(&[(3, true), (3, true)]).is_none(), "two cycles");
+        assert!(fan(&[(2, false), (2, false)]).is_none(), "two chains");
+        assert!(
+            fan(&[(3, false), (3, true)]).is_none(),
+            "a chain and a cycle"
+        );
     }
 
     /// Meshes that are not clean (welding vertices, a triangle without UV area, a NaN)
