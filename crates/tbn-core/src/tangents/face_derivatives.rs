@@ -8,6 +8,7 @@
 
 use glam::{Vec2, Vec3};
 
+use super::Prepared;
 use super::lanes::{self, LANES, Lane3};
 use super::vector::{Real, Vector};
 
@@ -62,6 +63,16 @@ pub(crate) struct FaceLanes {
     pub det: [f32; LANES],
     /// Where [`solve`] returns `Some`.
     pub solved: [bool; LANES],
+    /// `|E1 × E2|²`, the squared doubled area: zero exactly where the triangle is
+    /// degenerate in space.
+    pub cross_len2: [f32; LANES],
+}
+
+/// [`solve_lanes`] on triangles `first..first + LANES` of `input`, its UVs read v up.
+#[inline(always)]
+pub(crate) fn solve_chunk(input: &Prepared<'_>, first: usize, f: &mut FaceLanes) {
+    let uvs = input.uv_reader();
+    solve_lanes(&input.positions, |i| uvs.get(i), input.indices, first, f);
 }
 
 /// [`solve`] for triangles `first..first + LANES` of `indices` (which must all be there),
@@ -112,6 +123,8 @@ pub(crate) fn solve_lanes(
         // it stays to read as `solve`.)
         f.solved[l] = (det != 0.0) & (zero_if_finite == 0.0);
     }
+    let c = lanes::cross(e1, e2);
+    f.cross_len2 = lanes::dot(&c, &c);
 }
 
 #[cfg(test)]
@@ -167,6 +180,9 @@ mod tests {
                 let i = [0, 1, 2].map(|k| indices[3 * (first + l) + k] as usize);
                 let scalar = solve(i.map(|i| positions[i]), i.map(|i| uvs[i].to_array()));
                 assert_eq!(batch.corners[l], i);
+                let p = i.map(|i| positions[i]);
+                let c = (p[1] - p[0]).cross(p[2] - p[0]);
+                assert_eq!(batch.cross_len2[l].to_bits(), c.dot(c).to_bits());
                 assert_eq!(batch.solved[l], scalar.is_some(), "face {}", first + l);
                 kinds[(first + l) % 8][usize::from(batch.solved[l])] += 1;
                 if let Some(d) = scalar {

@@ -19,7 +19,7 @@ use std::collections::HashMap;
 use glam::{DVec3, Vec3, Vec4};
 
 use super::assemble::{Fallback, Splitter, cleaned, corner_frame, fill_missing, finish};
-use super::face_derivatives::{FaceDerivatives, FaceLanes, solve, solve_lanes};
+use super::face_derivatives::{FaceDerivatives, FaceLanes, solve, solve_chunk};
 use super::lanes;
 use super::vector::{Real, Sums, Vector, uv};
 use super::{FaceWeighting, Precision, Prepared, TangentFrames, TangentMethod, TangentReport};
@@ -172,7 +172,7 @@ type Weights<V> = [[<V as Vector>::S; 3]; lanes::LANES];
 /// The terms, weights (cosines for angle weighting) and report entries of the
 /// [`lanes::LANES`] finite triangles from `first`, eight at a time: lane by lane the
 /// operations of [`run`]'s per-face loop in f32, in the same order and the same face order,
-/// so the same bits and the same report (see [`solve_lanes`]). Always takes the chunk.
+/// so the same bits and the same report (see [`solve_chunk`]). Always takes the chunk.
 fn terms_in_lanes(
     input: &Prepared<'_>,
     weighting: FaceWeighting,
@@ -182,10 +182,8 @@ fn terms_in_lanes(
     weights: &mut Weights<Vec3>,
     report: &mut TangentReport,
 ) -> bool {
-    let uvs = input.uv_reader();
-    solve_lanes(&input.positions, |i| uvs.get(i), input.indices, first, f);
-    let c = lanes::cross(&f.e1, &f.e2);
-    let area2 = lanes::dot(&c, &c).map(f32::sqrt);
+    solve_chunk(input, first, f);
+    let area2 = f.cross_len2.map(f32::sqrt);
     // Per corner, the weight of every lane's face (cosines for angle weighting).
     let corner_weights: [[f32; lanes::LANES]; 3] = match weighting {
         FaceWeighting::Uniform => [[1.0; lanes::LANES]; 3],

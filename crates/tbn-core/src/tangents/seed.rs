@@ -22,7 +22,7 @@
 
 use glam::{DVec3, Vec3, Vec4};
 
-use super::face_derivatives::{FaceLanes, solve, solve_lanes};
+use super::face_derivatives::{FaceLanes, solve, solve_chunk};
 use super::lanes;
 use super::vector::{Sums, Vector, uv};
 use super::{Precision, Prepared, TangentFrames, TangentMethod, TangentReport};
@@ -67,7 +67,7 @@ pub(crate) fn generate(input: &Prepared<'_>, precision: Precision) -> TangentFra
 
 /// Steps 1–2 for the [`lanes::LANES`] finite triangles from `first`, in f32, eight at a
 /// time: the per-face loop of [`accumulate`] lane by lane, with the same operations, the
-/// same additions in the same order and the same report (see [`solve_lanes`]).
+/// same additions in the same order and the same report (see [`solve_chunk`]).
 fn accumulate_lanes(
     input: &Prepared<'_>,
     first: usize,
@@ -75,11 +75,8 @@ fn accumulate_lanes(
     t_sum: &mut Vec<Vec4>,
     report: &mut TangentReport,
 ) -> bool {
-    let uvs = input.uv_reader();
-    solve_lanes(&input.positions, |i| uvs.get(i), input.indices, first, f);
-    let c = lanes::cross(&f.e1, &f.e2);
-    let cc = lanes::dot(&c, &c);
-    for (l, &cc) in cc.iter().enumerate() {
+    solve_chunk(input, first, f);
+    for (l, &cc) in f.cross_len2.iter().enumerate() {
         let face = (first + l) as u32;
         if cc == 0.0 {
             report.degenerate_triangles.push(face);

@@ -424,13 +424,10 @@ mod tests {
 
     use super::super::super::lanes::testing::bits;
     use super::super::super::{Prepared, TangentFrames, TangentMethod};
-    use super::super::{
-        generate_corners, generate_corners_general, generate_general, groups, tests::disc,
-    };
+    use super::super::tests::{Mesh, disc, view};
+    use super::super::{generate_corners, generate_corners_general, generate_general, groups};
     use crate::analytic;
-    use crate::mesh::{MeshView, UvConvention};
-
-    type Mesh = (Vec<Vec3>, Vec<Vec3>, Vec<Vec2>, Vec<u32>);
+    use crate::mesh::UvConvention;
 
     fn analytic_mesh(m: analytic::AnalyticMesh) -> Mesh {
         let p = m.primitive;
@@ -500,15 +497,8 @@ mod tests {
     /// Runs `f` on the direct path's result for `mesh` (None where it declines), for both
     /// pairing paths of the general fans, beside the general path's.
     fn compare(mesh: &Mesh, convention: UvConvention) -> bool {
-        let (p, n, uv, idx) = mesh;
-        let view = MeshView {
-            positions: p,
-            normals: n,
-            uvs: uv,
-            indices: idx,
-            uv_convention: convention,
-        };
-        let input = Prepared::new(view, TangentMethod::MikkTSpace, true).expect("valid");
+        let input =
+            Prepared::new(view(mesh, convention), TangentMethod::MikkTSpace, true).expect("valid");
         let general = generate_general(&input);
         // The per-corner output too, where the direct path serves it.
         let (corners, report) = generate_corners(&input);
@@ -647,7 +637,6 @@ mod tests {
     fn simple_fan_takes_one_open_or_closed_fan_only() {
         use super::super::evaluate::{Geometry, Tris};
         use super::simple_fan;
-        use crate::mesh::MeshView;
         let fan = |rings: &[(u32, bool)]| {
             let (mut p, mut uv, mut idx) = (vec![Vec3::ZERO], vec![Vec2::splat(0.5)], vec![]);
             for (r, &(k, closed)) in rings.iter().enumerate() {
@@ -665,15 +654,14 @@ mod tests {
                     idx.extend_from_slice(&[0, base + i, base + next]);
                 }
             }
-            let normals = vec![Vec3::Z; p.len()];
-            let view = MeshView {
-                positions: &p,
-                normals: &normals,
-                uvs: &uv,
-                indices: &idx,
-                uv_convention: UvConvention::BottomLeft,
-            };
-            let input = Prepared::new(view, TangentMethod::MikkTSpace, true).expect("valid");
+            let mesh = (p, vec![Vec3::Z; uv.len()], uv, idx);
+            let input = Prepared::new(
+                view(&mesh, UvConvention::BottomLeft),
+                TangentMethod::MikkTSpace,
+                true,
+            )
+            .expect("valid");
+            let idx = &mesh.3;
             let (tri_w, _) = input.indices.as_chunks::<3>();
             let geo = Geometry {
                 tris: Tris::Window {

@@ -430,10 +430,25 @@ mod tests {
     use crate::mesh::{MeshView, UvConvention};
     use crate::tangents::TangentMethod;
 
+    /// The tests' meshes: positions, normals, UVs, indices.
+    pub(super) type Mesh = (Vec<Vec3>, Vec<Vec3>, Vec<Vec2>, Vec<u32>);
+
+    /// `mesh` as a view with UVs of `convention`.
+    pub(super) fn view(mesh: &Mesh, convention: UvConvention) -> MeshView<'_> {
+        let (p, n, uv, idx) = mesh;
+        MeshView {
+            positions: p,
+            normals: n,
+            uvs: uv,
+            indices: idx,
+            uv_convention: convention,
+        }
+    }
+
     /// A disc of `n` triangles around one centre vertex (a fan of `n` corners there), its
     /// UVs mirrored on every third sector so the fan holds several groups of both
     /// orientations, and one extra triangle on the edge to vertex 1 (a non-manifold edge).
-    pub(super) fn disc(n: usize) -> (Vec<Vec3>, Vec<Vec3>, Vec<Vec2>, Vec<u32>) {
+    pub(super) fn disc(n: usize) -> Mesh {
         let mut p = vec![Vec3::ZERO];
         let mut uv = vec![Vec2::splat(0.5)];
         for i in 0..n {
@@ -459,15 +474,14 @@ mod tests {
     #[test]
     fn small_fan_path_equals_the_sorting_path() {
         for n in [3, 5, 8, 13, 31, 32, 33, 40] {
-            let (p, normals, uv, idx) = disc(n);
-            let view = MeshView {
-                positions: &p,
-                normals: &normals,
-                uvs: &uv,
-                indices: &idx,
-                uv_convention: UvConvention::BottomLeft,
-            };
-            let input = Prepared::new(view, TangentMethod::MikkTSpace, true).expect("valid");
+            let mesh = disc(n);
+            let idx = &mesh.3;
+            let input = Prepared::new(
+                view(&mesh, UvConvention::BottomLeft),
+                TangentMethod::MikkTSpace,
+                true,
+            )
+            .expect("valid");
             let small = solve_with(&input, groups::SMALL_FAN);
             let sorting = solve_with(&input, 0);
             for c in 0..idx.len() {
