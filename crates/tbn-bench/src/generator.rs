@@ -246,7 +246,8 @@ fn median(times: &mut [f64]) -> f64 {
 /// every variant in turn, so that a few seconds of contention on the host (a shared VM's
 /// neighbours) fall on every variant alike instead of on one row, and the ratios the
 /// targets are stated in compare calls made side by side. First, each variant's warm-up
-/// call measures its peak memory and gives the output `inspect` is called with. Returns each variant's timing, in the order of `variants`.
+/// call measures its peak memory and gives the output `inspect` is called with. Returns
+/// each variant's timing, in the order of `variants`.
 pub fn measure_interleaved(
     mesh: &BenchMesh,
     variants: &[Variant],

@@ -254,7 +254,12 @@ pub(crate) struct UvReader<'a> {
     flip_v: bool,
 }
 
-impl UvReader<'_> {
+impl<'a> UvReader<'a> {
+    /// A reader of UVs that are v up already.
+    pub fn v_up(uvs: &'a [Vec2]) -> Self {
+        UvReader { uvs, flip_v: false }
+    }
+
     /// UV `i` in the bottom-left ("v up") convention.
     #[inline(always)]
     pub fn get(self, i: usize) -> Vec2 {

@@ -4,10 +4,10 @@
 //!
 //! A mesh is clean when every attribute is finite, no two vertices weld (so a welded
 //! vertex is its own vertex) and no triangle is group-with-any. Then the groups of a fan
-//! do not depend on any other fan, so each fan is solved alone
-//! ([`groups::fan`]), with its triangles' step-2 data computed once per block where they
-//! lie close together, where they are read otherwise ([`Tris::Window`]). A fan whose corners all get the same frame (almost every fan)
-//! writes it to its vertex; the corners of the others are placed afterwards, in corner
+//! do not depend on any other fan, so each fan is solved alone ([`groups::fan`]), with its
+//! triangles' step-2 data computed once per block where they lie close together, and
+//! where they are read otherwise ([`Tris::Window`]). A fan whose corners all get the same
+//! frame (almost every fan) writes it to its vertex; the corners of the others are placed afterwards, in corner
 //! order, by the same [`Splitter`] the general path uses, with the corners of degenerate
 //! triangles (step 6: see [`borrow`]). The result is the general
 //! path's bit for bit (its tests check it); a mesh that is not clean returns `None`, and
@@ -309,7 +309,7 @@ const SIMPLE: usize = LANES;
 /// greedy pairing is the only one) and connect them all, and whose projected derivatives
 /// all lie within 60° of the first's. Then the fan is one group of one subgroup, and its
 /// frame is [`groups::fan`]'s for every corner, by the same operations in the same order:
-/// each edge's unit vector (`edge_units`'), each corner's angle ([`corner_angle`]), the
+/// each edge's unit vector (as `edge_units` computes it), each corner's angle ([`corner_angle`]), the
 /// projected derivatives ([`st_terms`]) and their angle-weighted sum in ascending corner
 /// order. `Ok(None)` for any other fan; an error where a triangle is group-with-any.
 fn simple_fan(v: usize, slots: &[u32], geo: &Geometry<'_>) -> Result<Option<Vec4>, GroupWithAny> {

@@ -284,7 +284,7 @@ pub(super) fn sum_members(list: &[Member], w: f32, keep: impl Fn(&Member) -> boo
 /// The reference's 180° angular threshold, as a cosine.
 pub(super) const THRESHOLD: f32 = -1.0;
 
-/// Members computed at once by [`corner_terms`].
+/// Members computed at once by the lane helpers ([`st_terms`], [`edge_units`]).
 pub(super) const LANES: usize = 8;
 
 /// Up to [`LANES`] members' vectors, component-major (`v[vector][axis][lane]`), so that

@@ -320,10 +320,7 @@ fn solve_with<'a>(input: &'a Prepared<'a>, small_fan: usize) -> Solved<'a> {
     let mut report = TangentReport::default();
     // 1. weld
     let uvs = input.v_up_uvs();
-    let reader = UvReader {
-        uvs: &uvs,
-        flip_v: false,
-    };
+    let reader = UvReader::v_up(&uvs);
     let welded = weld::weld(positions, normals, reader);
     // 2. classify
     let Classified {

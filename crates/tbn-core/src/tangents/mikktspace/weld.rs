@@ -208,10 +208,6 @@ mod tests {
 
     use super::*;
 
-    fn reader(uvs: &[Vec2]) -> UvReader<'_> {
-        UvReader { uvs, flip_v: false }
-    }
-
     /// Vertices weld exactly when all eight components are equal, −0 with +0; the lowest
     /// index names each class.
     #[test]
@@ -231,9 +227,9 @@ mod tests {
             Vec2::ZERO,
             Vec2::new(-0.0, 0.0),
         ];
-        assert_eq!(weld(&p, &n, reader(&uv)), [0, 0, 2, 3, 0]);
-        assert!(!all_distinct(&p, &n, reader(&uv)));
-        assert!(all_distinct(&p[2..4], &n[2..4], reader(&uv[2..4])));
+        assert_eq!(weld(&p, &n, UvReader::v_up(&uv)), [0, 0, 2, 3, 0]);
+        assert!(!all_distinct(&p, &n, UvReader::v_up(&uv)));
+        assert!(all_distinct(&p[2..4], &n[2..4], UvReader::v_up(&uv[2..4])));
     }
 
     /// Across many partitions, [`weld`] names each vertex's first equal vertex, as a plain
@@ -269,9 +265,13 @@ mod tests {
                     *first.entry(key).or_insert(v as u32)
                 })
                 .collect();
-            assert_eq!(weld(&p, &q, reader(&t)), expected, "{n} vertices");
+            assert_eq!(weld(&p, &q, UvReader::v_up(&t)), expected, "{n} vertices");
             let distinct = expected.iter().enumerate().all(|(v, &e)| e == v as u32);
-            assert_eq!(all_distinct(&p, &q, reader(&t)), distinct, "{n} vertices");
+            assert_eq!(
+                all_distinct(&p, &q, UvReader::v_up(&t)),
+                distinct,
+                "{n} vertices"
+            );
         }
     }
 }
