@@ -48,13 +48,35 @@ pub(super) fn generate(input: &Prepared<'_>, small_fan: usize) -> Option<Tangent
     let normals = input.normals;
     let uvs = input.uv_reader();
     let indices = input.indices;
-    if !input.all_finite || !weld::all_distinct(positions, normals, uvs) {
+    if !input.all_finite {
         return None;
     }
     let (tri_w, rest) = indices.as_chunks::<3>();
     debug_assert!(rest.is_empty());
     let vertex_count = positions.len();
-    let (start, mut corner_of, degenerate) = buckets(tri_w, positions, vertex_count);
+    // The weld's test and the buckets read the mesh alone: with two threads or more, the
+    // serial buckets run beside the weld's parallel test instead of after it (and are
+    // dropped where the mesh is not clean); on one thread the test runs first, so that an
+    // unclean mesh costs no buckets.
+    let distinct = || weld::all_distinct(positions, normals, uvs);
+    let bucketed = || buckets(tri_w, positions, vertex_count);
+    #[cfg(feature = "parallel")]
+    let (start, mut corner_of, degenerate) = if rayon::current_num_threads() > 1 {
+        match rayon::join(distinct, bucketed) {
+            (true, b) => b,
+            (false, _) => return None,
+        }
+    } else if distinct() {
+        bucketed()
+    } else {
+        return None;
+    };
+    #[cfg(not(feature = "parallel"))]
+    let (start, mut corner_of, degenerate) = if distinct() {
+        bucketed()
+    } else {
+        return None;
+    };
     let geometry = Geometry {
         tris: Tris::Window {
             first: 0,
