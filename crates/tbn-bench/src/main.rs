@@ -178,8 +178,10 @@ fn run(quick: bool) -> Result<Results> {
     let mut rows = Vec::new();
     for mesh in &meshes {
         let tris = mesh.primitive.triangle_count();
-        // At least five timed runs; nine where they are cheap.
-        let runs = if tris >= 200_000 { 5 } else { 9 };
+        // At least five timed rounds; 21 where they are cheap (a round of the small meshes
+        // takes about a second, and this 2-core VM's contention comes in spells of seconds
+        // to minutes: more rounds spread a row's calls over more of them).
+        let runs = if tris >= 200_000 { 5 } else { 21 };
         let reference = generator::generate(
             mesh,
             Variant {
