@@ -203,6 +203,9 @@ pub struct Timing {
     pub runs: usize,
     /// Median wall time, ms.
     pub median_ms: f64,
+    /// Each timed call's wall time, ms, in the order of the calls (of the rounds, for
+    /// [`measure_interleaved`]).
+    pub rounds_ms: Vec<f64>,
     /// Peak extra bytes of the warm-up call.
     pub peak: usize,
 }
@@ -230,24 +233,30 @@ pub fn measure(mesh: &BenchMesh, v: Variant, runs: usize) -> Result<(Timing, Out
         }
         let timing = Timing {
             runs,
-            median_ms: median(&mut times),
+            median_ms: median(&times),
+            rounds_ms: times,
             peak,
         };
         Ok((timing, out))
     })
 }
 
-fn median(times: &mut [f64]) -> f64 {
-    times.sort_by(f64::total_cmp);
-    times[times.len() / 2]
+/// The median of `values` (the upper one of an even count); NaN for none.
+pub fn median(values: &[f64]) -> f64 {
+    let mut sorted = values.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    sorted.get(sorted.len() / 2).copied().unwrap_or(f64::NAN)
 }
 
 /// Every variant of `variants` on `mesh`, timed in rounds: each round times one call of
 /// every variant in turn, so that a few seconds of contention on the host (a shared VM's
 /// neighbours) fall on every variant alike instead of on one row, and the ratios the
-/// targets are stated in compare calls made side by side. First, each variant's warm-up
-/// call measures its peak memory and gives the output `inspect` is called with. Returns
-/// each variant's timing, in the order of `variants`.
+/// targets are stated in compare calls made side by side (the report pairs them round by
+/// round). Round `r` starts at variant `r mod n` and goes round the list, so that no
+/// variant always follows the same one (a row after the C reference, say, would always
+/// start with the caches it left). First, each variant's warm-up call measures its peak
+/// memory and gives the output `inspect` is called with. Returns each variant's timing,
+/// in the order of `variants`.
 pub fn measure_interleaved(
     mesh: &BenchMesh,
     variants: &[Variant],
@@ -265,8 +274,10 @@ pub fn measure_interleaved(
         peaks.push(peak);
     }
     let mut times = vec![Vec::with_capacity(runs); variants.len()];
-    for _ in 0..runs {
-        for (k, (&v, pool)) in variants.iter().zip(&pools).enumerate() {
+    for round in 0..runs {
+        let n = variants.len();
+        for k in (0..n).map(|i| (round + i) % n) {
+            let (v, pool) = (variants[k], &pools[k]);
             let ms = pool.install(|| -> Result<f64> {
                 let t = Instant::now();
                 let out = generate(mesh, v)?;
@@ -283,6 +294,7 @@ pub fn measure_interleaved(
         .map(|(t, peak)| Timing {
             runs,
             median_ms: median(t),
+            rounds_ms: std::mem::take(t),
             peak,
         })
         .collect())
@@ -324,6 +336,8 @@ mod tests {
         assert_eq!(timings.len(), 2);
         for t in &timings {
             assert_eq!(t.runs, 3);
+            assert_eq!(t.rounds_ms.len(), 3);
+            assert!(t.rounds_ms.iter().all(|ms| ms.is_finite() && *ms > 0.0));
             assert!(
                 t.median_ms.is_finite() && t.median_ms > 0.0,
                 "{}",

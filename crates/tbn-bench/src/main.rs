@@ -83,6 +83,11 @@ pub struct Row {
     pub runs: usize,
     /// Median wall time, ms.
     pub median_ms: f64,
+    /// Each timed round's wall time, ms, in round order (every row of a mesh is timed
+    /// once per round, so two rows' times pair up round by round; empty in files written
+    /// before they were kept).
+    #[serde(default)]
+    pub round_ms: Vec<f64>,
     /// Million triangles per second at the median.
     pub mtri_per_s: f64,
     /// Peak bytes allocated during one call above what was live before it (the result
@@ -208,6 +213,7 @@ fn run(quick: bool) -> Result<Results> {
             let untimed = Timing {
                 runs,
                 median_ms: f64::NAN,
+                rounds_ms: Vec::new(),
                 peak: 0,
             };
             pending.push(row(mesh, v, &untimed, &out, &reference, bitwise));
@@ -219,6 +225,7 @@ fn run(quick: bool) -> Result<Results> {
         let timings = generator::measure_interleaved(mesh, &variants, runs, inspect)?;
         for ((mut row, timing), v) in pending.into_iter().zip(timings).zip(&variants) {
             row.median_ms = timing.median_ms;
+            row.round_ms.clone_from(&timing.rounds_ms);
             row.mtri_per_s = tris as f64 / timing.median_ms / 1e3;
             row.peak_extra_bytes = row.peak_extra_bytes.map(|_| timing.peak);
             if matches!(
@@ -282,6 +289,7 @@ fn row(
         threads: v.threads,
         runs: timing.runs,
         median_ms: timing.median_ms,
+        round_ms: timing.rounds_ms.clone(),
         mtri_per_s: tris as f64 / timing.median_ms / 1e3,
         peak_extra_bytes: peak_counted.then_some(timing.peak),
         output_tangent_bytes: mesh.primitive.vertex_count() * 16,

@@ -34,11 +34,10 @@ fn label(row: &Row) -> String {
     s
 }
 
-fn reference_ms(r: &Results, mesh: &str, tris: usize) -> Option<f64> {
+fn reference_row<'a>(r: &'a Results, mesh: &str, tris: usize) -> Option<&'a Row> {
     r.results
         .iter()
         .find(|x| x.mesh == mesh && x.triangles == tris && x.method == Generator::REFERENCE)
-        .map(|x| x.median_ms)
 }
 
 fn find<'a>(r: &'a Results, mesh: &str, tris: usize, label_: &str) -> Option<&'a Row> {
@@ -65,7 +64,7 @@ pub fn table(r: &Results) -> String {
     let _ = writeln!(s, "{BEGIN}");
     let _ = writeln!(
         s,
-        "Measured by `cargo xtask bench{}` on {} ({} cores), {}. Times are medians of ≥ 5 rounds after a warm-up; each round times one call of every row in turn.\n",
+        "Measured by `cargo xtask bench{}` on {} ({} cores), {}. Times are medians of ≥ 5 rounds after a warm-up; each round times one call of every row of the mesh in turn, starting one row later each round, and speed ratios are the median of the rounds' ratios.\n",
         if r.quick { " --quick" } else { "" },
         r.machine.cpu,
         r.machine.cores,
@@ -83,7 +82,7 @@ pub fn table(r: &Results) -> String {
 /// Every method on the main mesh, with speed, accuracy and memory.
 fn main_table(r: &Results, s: &mut String) {
     if let Some((mesh, tris)) = main_mesh(r) {
-        let refms = reference_ms(r, &mesh, tris);
+        let reference_row = reference_row(r, &mesh, tris);
         let _ = writeln!(
             s,
             "**{mesh}, {tris} triangles** (a torus whose u is mirrored on half of it). Angles in degrees; \
@@ -103,7 +102,8 @@ fn main_table(r: &Results, s: &mut String) {
             .iter()
             .filter(|x| x.mesh == mesh && x.triangles == tris)
         {
-            let speedup = refms.map_or("–".into(), |m| format!("{:.1}×", m / row.median_ms));
+            let speedup =
+                reference_row.map_or("–".into(), |x| format!("{:.1}×", speed_ratio(row, x)));
             let analytic = row.vs_analytic.map_or("–".into(), |a| {
                 format!(
                     "{} / {}",
@@ -160,7 +160,7 @@ fn targets(r: &Results, s: &mut String) {
     }
     let _ = writeln!(
         s,
-        "**Ratios** (one run, same data; speed ratios are ms of the second ÷ ms of the first):\n"
+        "**Ratios** (one run, same data; a speed ratio is the median over the rounds of the second's ms ÷ the first's in the same round):\n"
     );
     let _ = writeln!(
         s,
@@ -170,7 +170,7 @@ fn targets(r: &Results, s: &mut String) {
     for (mesh, tris) in meshes {
         let get = |l: &str| find(r, mesh, tris, l);
         let speed = |a: Option<&Row>, b: Option<&Row>| match (a, b) {
-            (Some(a), Some(b)) => format!("{:.2}×", b.median_ms / a.median_ms),
+            (Some(a), Some(b)) => format!("{:.2}×", speed_ratio(a, b)),
             _ => "–".into(),
         };
         let mikk = get("mikktspace");
@@ -192,6 +192,22 @@ fn targets(r: &Results, s: &mut String) {
         );
     }
     let _ = writeln!(s);
+}
+
+/// How many times faster `a` ran than `b`: the median over the rounds of `b`'s ms ÷ `a`'s
+/// in the same round, where both rows kept their rounds (calls made side by side, so a
+/// spell of contention on the host moves both), else the ratio of their medians.
+pub(crate) fn speed_ratio(a: &Row, b: &Row) -> f64 {
+    if a.round_ms.is_empty() || a.round_ms.len() != b.round_ms.len() {
+        return b.median_ms / a.median_ms;
+    }
+    let ratios: Vec<f64> = a
+        .round_ms
+        .iter()
+        .zip(&b.round_ms)
+        .map(|(a, b)| b / a)
+        .collect();
+    crate::generator::median(&ratios)
 }
 
 /// Peak extra memory, in MB and as a multiple of the output tangent buffer.
@@ -260,11 +276,11 @@ fn other_meshes_table(r: &Results, s: &mut String) {
             continue;
         }
         seen.push((row.mesh.clone(), row.triangles));
-        let refms = reference_ms(r, &row.mesh, row.triangles);
+        let reference = reference_row(r, &row.mesh, row.triangles);
         let ms = |l: &str| find(r, &row.mesh, row.triangles, l).map(|x| x.median_ms);
         let fmt_ms = |m: Option<f64>| m.map_or("–".into(), |m| format!("{m:.1}"));
         let ratio =
-            |m: Option<f64>| m.map_or("–".into(), |m| format!("{:.2}×", m / row.median_ms));
+            |x: Option<&Row>| x.map_or("–".into(), |x| format!("{:.2}×", speed_ratio(row, x)));
         let meshopt = find(r, &row.mesh, row.triangles, "meshopt-compatible");
         let v = row.vs_reference;
         let _ = writeln!(
@@ -274,9 +290,9 @@ fn other_meshes_table(r: &Results, s: &mut String) {
             row.triangles,
             row.median_ms,
             fmt_ms(meshopt.map(|x| x.median_ms)),
-            ratio(meshopt.map(|x| x.median_ms)),
-            fmt_ms(refms),
-            ratio(refms),
+            ratio(meshopt),
+            fmt_ms(reference.map(|x| x.median_ms)),
+            ratio(reference),
             v.map_or("–".into(), |v| format!(
                 "{:.2} %",
                 100.0 * v.w_mismatch_fraction
@@ -437,4 +453,44 @@ pub fn plot_svg(r: &Results) -> String {
     }
     let _ = writeln!(s, "</svg>");
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::speed_ratio;
+    use crate::Row;
+
+    fn row(median_ms: f64, round_ms: &[f64]) -> Row {
+        serde_json::from_value(serde_json::json!({
+            "mesh": "torus",
+            "triangles": 1000,
+            "method": "mikktspace",
+            "precision": "f32",
+            "threads": 1,
+            "runs": round_ms.len(),
+            "median_ms": median_ms,
+            "mtri_per_s": 1.0,
+            "output_tangent_bytes": 16,
+            "round_ms": round_ms,
+        }))
+        .expect("a row")
+    }
+
+    /// Speed ratios pair the two rows' calls round by round: `b` takes twice `a`'s time in
+    /// every round but the second, where a spell of contention slowed `a` alone, and the
+    /// ratio is 2, where the ratio of the medians (20 ÷ 30) would be 0.67. Rows without
+    /// paired rounds (files from before they were kept) fall back to the medians.
+    #[test]
+    fn speed_ratios_pair_the_rounds() {
+        // The rows' allocations must not move another test's counted peak.
+        let _serial = crate::alloc::testing::one_at_a_time();
+        let (a, b) = (
+            row(30.0, &[10.0, 30.0, 30.0]),
+            row(20.0, &[20.0, 20.0, 60.0]),
+        );
+        assert_eq!(speed_ratio(&a, &b), 2.0);
+        let unpaired = row(20.0, &[]);
+        assert_eq!(speed_ratio(&a, &unpaired), 20.0 / 30.0);
+        assert_eq!(speed_ratio(&unpaired, &a), 30.0 / 20.0);
+    }
 }
