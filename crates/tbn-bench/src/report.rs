@@ -160,7 +160,7 @@ fn targets(r: &Results, s: &mut String) {
     }
     let _ = writeln!(
         s,
-        "**Ratios** (one run, same data; a speed ratio is the median over the rounds of the second's ms ÷ the first's in the same round):\n"
+        "**Ratios** (one run, same data; a speed ratio is the median over the rounds of the second's ms ÷ the first's in the same round, and in brackets the middle half of the rounds' ratios):\n"
     );
     let _ = writeln!(
         s,
@@ -170,7 +170,7 @@ fn targets(r: &Results, s: &mut String) {
     for (mesh, tris) in meshes {
         let get = |l: &str| find(r, mesh, tris, l);
         let speed = |a: Option<&Row>, b: Option<&Row>| match (a, b) {
-            (Some(a), Some(b)) => format!("{:.2}×", speed_ratio(a, b)),
+            (Some(a), Some(b)) => speed_ratio_with_spread(a, b),
             _ => "–".into(),
         };
         let mikk = get("mikktspace");
@@ -198,16 +198,37 @@ fn targets(r: &Results, s: &mut String) {
 /// in the same round, where both rows kept their rounds (calls made side by side, so a
 /// spell of contention on the host moves both), else the ratio of their medians.
 pub(crate) fn speed_ratio(a: &Row, b: &Row) -> f64 {
+    round_ratios(a, b).map_or(b.median_ms / a.median_ms, |r| crate::generator::median(&r))
+}
+
+/// `b`'s ms ÷ `a`'s round by round, sorted; `None` where the rows did not keep paired
+/// rounds.
+fn round_ratios(a: &Row, b: &Row) -> Option<Vec<f64>> {
     if a.round_ms.is_empty() || a.round_ms.len() != b.round_ms.len() {
-        return b.median_ms / a.median_ms;
+        return None;
     }
-    let ratios: Vec<f64> = a
+    let mut ratios: Vec<f64> = a
         .round_ms
         .iter()
         .zip(&b.round_ms)
         .map(|(a, b)| b / a)
         .collect();
-    crate::generator::median(&ratios)
+    ratios.sort_by(f64::total_cmp);
+    Some(ratios)
+}
+
+/// [`speed_ratio`] with, where the rounds pair up, the middle half of the rounds' ratios
+/// (first to third quartile), which shows how much the host moved them: `1.31× (1.17–1.37)`.
+fn speed_ratio_with_spread(a: &Row, b: &Row) -> String {
+    let ratio = speed_ratio(a, b);
+    match round_ratios(a, b) {
+        Some(r) => format!(
+            "{ratio:.2}× ({:.2}–{:.2})",
+            r[r.len() / 4],
+            r[3 * r.len() / 4]
+        ),
+        None => format!("{ratio:.2}×"),
+    }
 }
 
 /// Peak extra memory, in MB and as a multiple of the output tangent buffer.
@@ -489,6 +510,9 @@ mod tests {
             row(20.0, &[20.0, 20.0, 60.0]),
         );
         assert_eq!(speed_ratio(&a, &b), 2.0);
+        // The sorted ratios are 0.67, 2 and 2; of three, the quartiles are the first and
+        // the last.
+        assert_eq!(super::speed_ratio_with_spread(&a, &b), "2.00× (0.67–2.00)");
         let unpaired = row(20.0, &[]);
         assert_eq!(speed_ratio(&a, &unpaired), 20.0 / 30.0);
         assert_eq!(speed_ratio(&unpaired, &a), 30.0 / 20.0);
