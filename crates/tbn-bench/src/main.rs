@@ -225,7 +225,7 @@ fn run(quick: bool) -> Result<Results> {
         let timings = generator::measure_interleaved(mesh, &variants, runs, inspect)?;
         for ((mut row, timing), v) in pending.into_iter().zip(timings).zip(&variants) {
             row.median_ms = timing.median_ms;
-            row.round_ms.clone_from(&timing.rounds_ms);
+            row.round_ms = timing.rounds_ms;
             row.mtri_per_s = tris as f64 / timing.median_ms / 1e3;
             row.peak_extra_bytes = row.peak_extra_bytes.map(|_| timing.peak);
             if matches!(
