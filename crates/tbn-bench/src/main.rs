@@ -357,7 +357,8 @@ fn write_readme(results: &Results, check: bool) -> Result<()> {
 }
 
 /// `profile GENERATOR [MESH] [TRIANGLES] [RUNS] [THREADS]`: runs one generator on one
-/// mesh (`torus`, `torus-mirrored`, `sphere` or `toycar`; default the 1M-triangle torus)
+/// mesh (`torus`, `torus-mirrored`, `sphere`, `torus-degenerate` or `toycar`; default the
+/// 1M-triangle torus)
 /// `RUNS` times, for `perf record` or `valgrind --tool=callgrind`, and prints its timing,
 /// its agreement with the C MikkTSpace and a digest of its output's bits (equal digests:
 /// two builds give the same bits).
@@ -378,6 +379,7 @@ fn profile(args: &[String]) -> Result<()> {
         "torus" => meshes::torus(tris, false),
         "torus-mirrored" => meshes::torus(tris, true),
         "sphere" => meshes::sphere(tris),
+        "torus-degenerate" => meshes::degenerate(tris),
         "toycar" => meshes::toycar().context("ToyCar not found (set TBN_ASSETS)")?,
         other => bail!("unknown mesh {other}"),
     };
