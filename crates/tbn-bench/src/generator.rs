@@ -205,7 +205,7 @@ pub struct Timing {
     pub median_ms: f64,
     /// Each timed call's wall time, ms, in the order of the calls (of the rounds, for
     /// [`measure_interleaved`]).
-    pub rounds_ms: Vec<f64>,
+    pub round_ms: Vec<f64>,
     /// Peak extra bytes of the warm-up call.
     pub peak: usize,
 }
@@ -234,7 +234,7 @@ pub fn measure(mesh: &BenchMesh, v: Variant, runs: usize) -> Result<(Timing, Out
         let timing = Timing {
             runs,
             median_ms: median(&times),
-            rounds_ms: times,
+            round_ms: times,
             peak,
         };
         Ok((timing, out))
@@ -294,7 +294,7 @@ pub fn measure_interleaved(
         .map(|(t, peak)| Timing {
             runs,
             median_ms: median(t),
-            rounds_ms: std::mem::take(t),
+            round_ms: std::mem::take(t),
             peak,
         })
         .collect())
@@ -336,8 +336,8 @@ mod tests {
         assert_eq!(timings.len(), 2);
         for t in &timings {
             assert_eq!(t.runs, 3);
-            assert_eq!(t.rounds_ms.len(), 3);
-            assert!(t.rounds_ms.iter().all(|ms| ms.is_finite() && *ms > 0.0));
+            assert_eq!(t.round_ms.len(), 3);
+            assert!(t.round_ms.iter().all(|ms| ms.is_finite() && *ms > 0.0));
             assert!(
                 t.median_ms.is_finite() && t.median_ms > 0.0,
                 "{}",

@@ -185,8 +185,12 @@ fn run(quick: bool) -> Result<Results> {
         let tris = mesh.primitive.triangle_count();
         // At least five timed rounds; 21 where they are cheap (a round of the small meshes
         // takes about a second, and this 2-core VM's contention comes in spells of seconds
-        // to minutes: more rounds spread a row's calls over more of them).
-        let runs = if tris >= 200_000 { 5 } else { 21 };
+        // to minutes: more rounds spread a row's calls over more of them), 9 in a quick run.
+        let runs = match (tris >= 200_000, quick) {
+            (true, _) => 5,
+            (false, true) => 9,
+            (false, false) => 21,
+        };
         let reference = generator::generate(
             mesh,
             Variant {
@@ -213,7 +217,7 @@ fn run(quick: bool) -> Result<Results> {
             let untimed = Timing {
                 runs,
                 median_ms: f64::NAN,
-                rounds_ms: Vec::new(),
+                round_ms: Vec::new(),
                 peak: 0,
             };
             pending.push(row(mesh, v, &untimed, &out, &reference, bitwise));
@@ -225,7 +229,7 @@ fn run(quick: bool) -> Result<Results> {
         let timings = generator::measure_interleaved(mesh, &variants, runs, inspect)?;
         for ((mut row, timing), v) in pending.into_iter().zip(timings).zip(&variants) {
             row.median_ms = timing.median_ms;
-            row.round_ms = timing.rounds_ms;
+            row.round_ms = timing.round_ms;
             row.mtri_per_s = tris as f64 / timing.median_ms / 1e3;
             row.peak_extra_bytes = row.peak_extra_bytes.map(|_| timing.peak);
             if matches!(
@@ -289,7 +293,7 @@ fn row(
         threads: v.threads,
         runs: timing.runs,
         median_ms: timing.median_ms,
-        round_ms: timing.rounds_ms.clone(),
+        round_ms: timing.round_ms.clone(),
         mtri_per_s: tris as f64 / timing.median_ms / 1e3,
         peak_extra_bytes: peak_counted.then_some(timing.peak),
         output_tangent_bytes: mesh.primitive.vertex_count() * 16,
