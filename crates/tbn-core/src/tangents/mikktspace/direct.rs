@@ -2,20 +2,24 @@
 //! per-corner table but the vertex buckets, writing each vertex's frame straight into the
 //! result.
 //!
-//! A mesh is clean when every attribute is finite, no two vertices weld (so a welded
-//! vertex is its own vertex) and no triangle is group-with-any. Then the groups of a fan
-//! do not depend on any other fan, so each fan is solved alone ([`groups::fan`]), with its
-//! triangles' step-2 data computed once per block where they lie close together, and
-//! where they are read otherwise ([`Tris::Window`]). A fan whose corners all get the same
-//! frame (almost every fan) writes it to its vertex; the corners of the others are placed afterwards, in corner
-//! order, by the same [`Splitter`] the general path uses, with the corners of degenerate
-//! triangles (step 6: see [`borrow`]). The result is the general
-//! path's bit for bit (its tests check it); a mesh that is not clean returns `None`, and
-//! the general path runs. Group-with-any triangles are found only while the fans run.
+//! A mesh is clean when every attribute is finite and no two vertices weld (so a welded
+//! vertex is its own vertex). Then the groups of a fan without group-with-any triangles
+//! do not depend on any other fan, so each such fan is solved alone ([`groups::fan`]),
+//! with its triangles' step-2 data computed once per block where they lie close together,
+//! and where they are read otherwise ([`Tris::Window`]). A fan whose corners all get the
+//! same frame (almost every fan) writes it to its vertex. The fans that hold a
+//! group-with-any triangle, which the reference's triangle order ties together, are left
+//! for after the parallel pass and solved in that order ([`group_with_any`]). The corners
+//! of the fans whose frames differ are placed afterwards, in corner order, by the same
+//! [`Splitter`] the general path uses, with the corners of degenerate triangles (step 6:
+//! see [`borrow`]). The result is the general path's bit for bit (its tests check it); a
+//! mesh that is not clean returns `None`, and the general path runs.
 //!
 //! Memory, beyond the result: the vertex buckets (4 bytes a corner and a vertex), each
-//! thread's window of triangle data (a block's triangles, 28 bytes each), and before them
-//! the weld's hashes, partition order and per-partition tables (about 16 bytes a vertex).
+//! thread's window of triangle data (a block's triangles, 28 bytes each), before them
+//! the weld's hashes, partition order and per-partition tables (about 16 bytes a vertex),
+//! and after them what [`group_with_any`] keeps for its fans (about 21 bytes a corner of
+//! theirs).
 
 use glam::{Vec3, Vec4};
 
@@ -24,6 +28,7 @@ use std::collections::HashMap;
 use super::super::assemble::{Fallback, Splitter, cleaned_or_fallback, finish};
 use super::super::{Prepared, TangentFrames, TangentMethod, TangentReport, UvReader, basis};
 use super::evaluate::{Geometry, LANES, Lanes, Sink, Tris, corner_angle, st_terms, within_60};
+use super::group_with_any;
 use super::groups::{self, FanScratch, GroupWithAny};
 use super::weld;
 use super::{NONE, Triangle, dot, normalize_or_keep, project};
@@ -32,14 +37,55 @@ use super::{NONE, Triangle, dot, normalize_or_keep, project};
 const BLOCK: usize = 4096;
 
 /// What a block of fans leaves for the serial end: the corners of its vertices whose
-/// corners disagree, with their cleaned frames and whether each fell back, and its
-/// fallback count.
+/// corners disagree, with their cleaned frames and whether each fell back, its fallback
+/// count, and the vertices whose fans hold a group-with-any triangle (left unsolved).
 #[derive(Default)]
 struct BlockOut {
     disagreeing: Vec<(u32, Vec4, bool)>,
     fallback_corners: usize,
-    /// The vertices whose one frame fell back (ascending).
+    /// The vertices whose one frame fell back (ascending within a block).
     fallen_back: Vec<u32>,
+    /// The vertices whose fans hold a group-with-any triangle (ascending).
+    dirty: Vec<u32>,
+}
+
+impl BlockOut {
+    /// Vertex `v`'s one frame (normal `n`) for its `k` corners, `None` for no frame:
+    /// cleaned once, counted per corner.
+    #[inline(always)]
+    fn own(&mut self, v: usize, k: usize, frame: Option<Vec4>, n: Vec3) -> Vec4 {
+        let (f, fell_back) = cleaned_or_fallback(frame, n, Fallback::MikkTSpace);
+        if fell_back {
+            self.fallback_corners += k;
+            self.fallen_back.push(v as u32);
+        }
+        f
+    }
+
+    /// Places the frames of vertex `v`'s fan (normal `n`): `frames` (`None`: no frame) are
+    /// those of its corners `slots`. Where all are the same bits, that one frame is
+    /// returned (cleaned once, counted per corner) for the vertex; otherwise each corner's
+    /// cleaned frame is kept for the serial end, and `None` returned.
+    fn fan(
+        &mut self,
+        v: usize,
+        n: Vec3,
+        slots: &[u32],
+        frames: impl Iterator<Item = Option<Vec4>> + Clone,
+    ) -> Option<Vec4> {
+        let bits = |f: Option<Vec4>| f.map(|f| f.to_array().map(f32::to_bits));
+        let mut all = frames.clone();
+        let first = all.next().flatten();
+        if all.all(|f| bits(f) == bits(first)) {
+            return Some(self.own(v, slots.len(), first, n));
+        }
+        for (&slot, frame) in slots.iter().zip(frames) {
+            let (frame, fell_back) = cleaned_or_fallback(frame, n, Fallback::MikkTSpace);
+            self.fallback_corners += usize::from(fell_back);
+            self.disagreeing.push((slot, frame, fell_back));
+        }
+        None
+    }
 }
 
 /// Runs the method on a clean mesh (see the module documentation); `None` otherwise.
@@ -103,7 +149,7 @@ pub(super) fn generate(input: &Prepared<'_>, small_fan: usize) -> Option<Tangent
         block(*v0, out, slots, &start, &geometry, uvs, scratch, small_fan)
     };
     #[cfg(feature = "parallel")]
-    let outs: Vec<Option<BlockOut>> = {
+    let mut outs: Vec<BlockOut> = {
         use rayon::prelude::*;
         blocks
             .par_iter_mut()
@@ -111,22 +157,37 @@ pub(super) fn generate(input: &Prepared<'_>, small_fan: usize) -> Option<Tangent
             .collect()
     };
     #[cfg(not(feature = "parallel"))]
-    let outs: Vec<Option<BlockOut>> = {
+    let mut outs: Vec<BlockOut> = {
         let mut scratch = Scratch::default();
         blocks.iter_mut().map(|b| run(&mut scratch, b)).collect()
     };
     drop(blocks);
+    // The fans that hold a group-with-any triangle, in the reference's order.
+    let dirty: Vec<u32> = outs.iter().flat_map(|o| o.dirty.iter().copied()).collect();
+    let mut report = TangentReport::default();
+    if !dirty.is_empty() {
+        let any = group_with_any::solve(&dirty, &start, &corner_of, &geometry);
+        let mut out = BlockOut::default();
+        for i in 0..dirty.len() {
+            let (v, slots, frames) = any.fan(i);
+            let v = v as usize;
+            if let Some(frame) = out.fan(v, normals[v], slots, frames) {
+                tangents[v] = frame;
+            }
+        }
+        report.zero_uv_area_triangles = any.triangles;
+        outs.push(out);
+    }
     drop(corner_of);
     drop(start);
-    let outs = outs.into_iter().collect::<Option<Vec<BlockOut>>>()?;
-    let mut report = TangentReport {
-        fallback_corners: outs.iter().map(|o| o.fallback_corners).sum(),
-        ..TangentReport::default()
-    };
-    let fallen_back: Vec<u32> = outs
+    report.fallback_corners = outs.iter().map(|o| o.fallback_corners).sum();
+    let mut fallen_back: Vec<u32> = outs
         .iter()
         .flat_map(|o| o.fallen_back.iter().copied())
         .collect();
+    if !dirty.is_empty() {
+        fallen_back.sort_unstable();
+    }
     let mut disagreeing: Vec<(u32, Vec4, bool)> =
         outs.into_iter().flat_map(|o| o.disagreeing).collect();
     disagreeing.sort_unstable_by_key(|&(c, ..)| c);
@@ -247,7 +308,7 @@ struct Scratch {
 
 /// The fans of vertices `v0..v0 + out.len()`: `slots` are their buckets (from `start`,
 /// offset by the block's first), `out` their frames; `geometry`'s triangles are computed
-/// from `uvs`. `None` where a fan met a group-with-any triangle.
+/// from `uvs`. A fan that holds a group-with-any triangle is left unsolved, and listed.
 // The block's parts, each read where it is needed.
 #[allow(clippy::too_many_arguments)]
 fn block(
@@ -259,9 +320,8 @@ fn block(
     uvs: UvReader<'_>,
     s: &mut Scratch,
     small_fan: usize,
-) -> Option<BlockOut> {
+) -> BlockOut {
     let mut result = BlockOut::default();
-    let base = start[v0] as usize;
     // The triangles the block reads, computed once each where they lie close together
     // (they do in meshes with any locality: a triangle's three corners are mostly in one
     // block), not once per corner.
@@ -281,7 +341,48 @@ fn block(
         },
         ..*geometry
     };
-    for (i, own) in out.iter_mut().enumerate() {
+    // A fan that holds a group-with-any triangle stops the loop, which goes on after it.
+    let mut from = 0;
+    let (fan, frames) = (&mut s.fan, &mut s.frames);
+    while let Err(i) = fans(
+        from,
+        v0,
+        out,
+        slots,
+        start,
+        geometry,
+        fan,
+        frames,
+        small_fan,
+        &mut result,
+    ) {
+        result.dirty.push((v0 + i) as u32);
+        from = i + 1;
+    }
+    result
+}
+
+/// The fans of [`block`] from its `from`th vertex on, until one holds a group-with-any
+/// triangle: `Err` with its index in the block. (Leaving the loop there, rather than
+/// going on inside it, keeps the common case's code as fast as it was: 4 % fewer
+/// instructions on the torus than a loop that carries on.)
+// The block's parts, each read where it is needed.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn fans(
+    from: usize,
+    v0: usize,
+    out: &mut [Vec4],
+    slots: &mut [u32],
+    start: &[u32],
+    geometry: &Geometry<'_>,
+    fan: &mut FanScratch,
+    frames: &mut Vec<Vec4>,
+    small_fan: usize,
+    result: &mut BlockOut,
+) -> Result<(), usize> {
+    let base = start[v0] as usize;
+    for (i, own) in out.iter_mut().enumerate().skip(from) {
         let v = v0 + i;
         let range = start[v] as usize - base..start[v + 1] as usize - base;
         let members = &mut slots[range];
@@ -290,36 +391,19 @@ fn block(
             continue;
         }
         let n = geometry.normals[v];
-        // One frame for the whole fan: cleaned once, counted per corner.
-        let mut own_frame = |frame: Vec4, result: &mut BlockOut| {
-            let (f, fell_back) = cleaned_or_fallback(Some(frame), n, Fallback::MikkTSpace);
-            if fell_back {
-                result.fallback_corners += k;
-                result.fallen_back.push(v as u32);
-            }
-            *own = f;
-        };
-        if let Some(frame) = simple_fan(v, members, geometry).ok()? {
-            own_frame(frame, &mut result);
+        if let Some(frame) = simple_fan(v, members, geometry).map_err(|_| i)? {
+            *own = result.own(v, k, Some(frame), n);
             continue;
         }
-        s.frames.clear();
-        s.frames.resize(k, Vec4::ZERO);
-        let sink = Sink::PerMember(&mut s.frames);
-        groups::fan(v as u32, members, sink, geometry, &mut s.fan, small_fan).ok()?;
-        let first = s.frames[0];
-        let bits = |f: Vec4| f.to_array().map(f32::to_bits);
-        if s.frames[1..].iter().all(|&f| bits(f) == bits(first)) {
-            own_frame(first, &mut result);
-            continue;
-        }
-        for (&slot, &frame) in members.iter().zip(&s.frames) {
-            let (frame, fell_back) = cleaned_or_fallback(Some(frame), n, Fallback::MikkTSpace);
-            result.fallback_corners += usize::from(fell_back);
-            result.disagreeing.push((slot, frame, fell_back));
+        frames.clear();
+        frames.resize(k, Vec4::ZERO);
+        let sink = Sink::PerMember(frames);
+        groups::fan(v as u32, members, sink, geometry, fan, small_fan).map_err(|_| i)?;
+        if let Some(frame) = result.fan(v, n, members, frames.iter().map(|&f| Some(f))) {
+            *own = frame;
         }
     }
-    Some(result)
+    Ok(())
 }
 
 /// [`simple_fan`] takes fans of at most this many corners (one chunk of lanes).
@@ -653,6 +737,65 @@ mod tests {
         assert!(ran > 2000, "the direct path ran on {ran} of 3000");
     }
 
+    /// Clean meshes with group-with-any triangles (UVs collapsed onto one point), a few
+    /// scattered, in chains, most or all of the mesh, beside a mirror seam (so groups of
+    /// both orientations reach them), each in its triangle order and reversed: the
+    /// direct path solves them, with the general path's bits. Reversing the order changes
+    /// which group reaches a group-with-any triangle first, and so its corners' w, in
+    /// some of the meshes: the order the reference imposes is reproduced, not ignored.
+    #[test]
+    fn direct_path_equals_the_general_path_with_group_with_any_triangles() {
+        let mut bits = crate::tangents::lanes::testing::xorshift(0x2545_f491_4f6c_dd1d);
+        let (mut ran, mut order_mattered) = (0, 0);
+        for case in 0..240u32 {
+            let (w, h) = (2 + case % 5, 2 + case / 5 % 4);
+            let mut mesh = patch(w, h, 0.3 * (case % 7) as f32);
+            // Mirror the UVs right of a random column: orientations of both signs.
+            let c = (bits() % u64::from(w + 1)) as f32;
+            for (p, uv) in mesh.0.iter().zip(mesh.2.iter_mut()) {
+                if p.x > c {
+                    uv.x = 2.0 * c - uv.x;
+                }
+            }
+            // Collapse random triangles' UVs onto their first corner's (1, 4, 16 or 64
+            // in 64 of them, and one always).
+            let density = [1, 4, 16, 64][case as usize % 4];
+            let count = mesh.3.len() / 3;
+            for t in 0..count {
+                if bits() % 64 < density || t == case as usize % count {
+                    let uv = mesh.2[mesh.3[3 * t] as usize];
+                    for k in 1..3 {
+                        mesh.2[mesh.3[3 * t + k] as usize] = uv;
+                    }
+                }
+            }
+            let mut reversed = mesh.clone();
+            let tris: Vec<&[u32]> = mesh.3.chunks(3).rev().collect();
+            reversed.3 = tris.concat();
+            let convention = [UvConvention::BottomLeft, UvConvention::TopLeft][case as usize % 2];
+            let mut w_of = Vec::new();
+            for m in [&mesh, &reversed] {
+                let input = Prepared::new(view(m, convention), TangentMethod::MikkTSpace, true)
+                    .expect("valid");
+                let (corners, report) = generate_corners_general(&input);
+                assert!(!report.zero_uv_area_triangles.is_empty(), "case {case}");
+                w_of.push(corners.iter().map(|t| t.w).collect::<Vec<_>>());
+                assert!(compare(m, convention), "case {case}: the direct path ran");
+                ran += 1;
+            }
+            // Corner k of triangle t is corner k of triangle T − 1 − t reversed.
+            let n = w_of[0].len() / 3;
+            if (0..3 * n).any(|c| w_of[0][c] != w_of[1][3 * (n - 1 - c / 3) + c % 3]) {
+                order_mattered += 1;
+            }
+        }
+        assert_eq!(ran, 480);
+        assert!(
+            order_mattered > 0,
+            "no mesh where the triangle order decides a w"
+        );
+    }
+
     /// The simple fan takes one open or closed manifold fan, and declines two fans at one
     /// vertex (two cycles, two chains, a chain and a cycle), which `groups::fan` solves.
     #[test]
@@ -710,8 +853,8 @@ mod tests {
         );
     }
 
-    /// Meshes that are not clean (welding vertices, a triangle without UV area, a NaN)
-    /// take the general path.
+    /// Meshes that are not clean (welding vertices, a NaN) take the general path; one with
+    /// a triangle without UV area is clean.
     #[test]
     fn direct_path_declines_unclean_meshes() {
         let clean = patch(4, 3, 0.5);
@@ -727,11 +870,8 @@ mod tests {
         let mut nan = clean.clone();
         nan.2[3].x = f32::NAN;
         assert!(compare(&clean, UvConvention::BottomLeft));
-        for (name, mesh) in [
-            ("welding", welding),
-            ("no UV area", no_uv_area),
-            ("NaN", nan),
-        ] {
+        assert!(compare(&no_uv_area, UvConvention::BottomLeft), "no UV area");
+        for (name, mesh) in [("welding", welding), ("NaN", nan)] {
             assert!(!compare(&mesh, UvConvention::BottomLeft), "{name}");
         }
     }

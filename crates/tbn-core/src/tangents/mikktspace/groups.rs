@@ -357,46 +357,15 @@ pub(super) fn fan(
     if k <= small.min(SMALL_FAN) {
         return small_fan(v, slots, out, geo, s);
     }
-    s.edges.clear();
     s.tris.clear();
-    for (m, &slot) in slots.iter().enumerate() {
-        let (g, i) = ((slot / 3) as usize, (slot % 3) as usize);
-        let tri = geo.triangle(g);
+    for &slot in slots.iter() {
+        let tri = geo.triangle((slot / 3) as usize);
         if tri.group_with_any {
             return Err(GroupWithAny);
         }
         s.tris.push(tri);
-        let w = geo.tri_w[g];
-        // Edge i runs v → w[i+1]; edge i+2 runs w[i+2] → v.
-        s.edges
-            .push((w[(i + 1) % 3], (3 * g + i) as u32, true, m as u32));
-        s.edges.push((
-            w[(i + 2) % 3],
-            (3 * g + (i + 2) % 3) as u32,
-            false,
-            m as u32,
-        ));
     }
-    // The reference's order within an edge key is by triangle, i.e. by slot.
-    s.edges.sort_unstable_by_key(|e| (e.0, e.1));
-    s.across.clear();
-    s.across.resize(k, [NONE; 2]);
-    let side = |out_edge: bool| usize::from(!out_edge);
-    for a in 0..s.edges.len() {
-        let (x, _, dir_a, m_a) = s.edges[a];
-        if s.across[m_a as usize][side(dir_a)] != NONE {
-            continue;
-        }
-        let found = s.edges[a + 1..]
-            .iter()
-            .take_while(|e| e.0 == x)
-            .find(|e| e.2 != dir_a && s.across[e.3 as usize][side(e.2)] == NONE)
-            .copied();
-        if let Some((_, _, dir_b, m_b)) = found {
-            s.across[m_a as usize][side(dir_a)] = m_b;
-            s.across[m_b as usize][side(dir_b)] = m_a;
-        }
-    }
+    pair_fan(slots, geo.tri_w, &mut s.edges, &mut s.across);
     // Flood groups in slot order; members of a group share the orientation.
     s.group_of.clear();
     s.group_of.resize(k, NONE);
@@ -439,6 +408,52 @@ pub(super) fn fan(
     let tris = &s.ordered_tris;
     evaluate_fan_groups(v, slots, tris, bounds, geo, &mut s.members, None, out);
     Ok(())
+}
+
+/// Step 3 within one fan: `across[m]` gets the members across member `m`'s outgoing and
+/// its incoming edge at the fan's vertex (NONE on a boundary), for the fan's corner slots
+/// `slots` (ascending), paired by the reference's greedy rule: per edge key, in slot
+/// order, each unpaired edge with the first later unpaired edge of the opposite
+/// direction. `edges` is scratch: (other end point, edge slot, outgoing, member).
+pub(super) fn pair_fan(
+    slots: &[u32],
+    tri_w: &[[u32; 3]],
+    edges: &mut Vec<(u32, u32, bool, u32)>,
+    across: &mut Vec<[u32; 2]>,
+) {
+    edges.clear();
+    for (m, &slot) in slots.iter().enumerate() {
+        let (g, i) = ((slot / 3) as usize, (slot % 3) as usize);
+        let w = tri_w[g];
+        // Edge i runs v → w[i+1]; edge i+2 runs w[i+2] → v.
+        edges.push((w[(i + 1) % 3], (3 * g + i) as u32, true, m as u32));
+        edges.push((
+            w[(i + 2) % 3],
+            (3 * g + (i + 2) % 3) as u32,
+            false,
+            m as u32,
+        ));
+    }
+    // The reference's order within an edge key is by triangle, i.e. by slot.
+    edges.sort_unstable_by_key(|e| (e.0, e.1));
+    across.clear();
+    across.resize(slots.len(), [NONE; 2]);
+    let side = |out_edge: bool| usize::from(!out_edge);
+    for a in 0..edges.len() {
+        let (x, _, dir_a, m_a) = edges[a];
+        if across[m_a as usize][side(dir_a)] != NONE {
+            continue;
+        }
+        let found = edges[a + 1..]
+            .iter()
+            .take_while(|e| e.0 == x)
+            .find(|e| e.2 != dir_a && across[e.3 as usize][side(e.2)] == NONE)
+            .copied();
+        if let Some((_, _, dir_b, m_b)) = found {
+            across[m_a as usize][side(dir_a)] = m_b;
+            across[m_b as usize][side(dir_b)] = m_a;
+        }
+    }
 }
 
 /// Step 5 for each group of a fan: group `i` is `slots[bounds[i]..bounds[i + 1]]`

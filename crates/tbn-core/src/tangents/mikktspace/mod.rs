@@ -36,10 +36,11 @@
 //!    [`super::basis::frame_from_normal`] with w = −1, the orientation the C reference
 //!    writes where it has no frame, and is reported.
 //!
-//! A *clean* mesh (all finite, nothing welds, no group-with-any triangle: most meshes)
-//! takes the direct path (`direct`), which keeps no per-triangle table,
-//! solves each fan alone and writes each vertex's frame straight into the result, with
-//! the same bits as the general path described above.
+//! A *clean* mesh (all finite, nothing welds: most meshes) takes the direct path
+//! (`direct`), which keeps no per-triangle table, solves each fan alone and writes each
+//! vertex's frame straight into the result, but for the fans that hold a group-with-any
+//! triangle, which it solves afterwards in the reference's triangle order
+//! (`group_with_any`); the same bits as the general path described above.
 //!
 //! The output is per corner, so a vertex whose corners land in different groups is split
 //! (never written back through the old index list, which would let the last corner win).
@@ -54,6 +55,7 @@
 
 mod direct;
 mod evaluate;
+mod group_with_any;
 mod groups;
 mod weld;
 
