@@ -3,10 +3,9 @@
 //! disagree; missing, non-finite or zero frames fall back to the basis frame and are
 //! counted.
 
-use std::collections::HashMap;
-
 use glam::Vec4;
 
+use super::index_hash::IndexMap;
 use super::{Prepared, Remap, TangentFrames, TangentMethod, TangentReport, basis};
 
 /// A method's frame as the result keeps it: `T` of unit length (renormalised only where
@@ -193,7 +192,7 @@ pub(crate) struct Splitter {
     pub split_vertices: usize,
     /// The first copy of each split vertex, and each copy's next (`UNSET` ends the
     /// chain), so a vertex's variants are found without a per-vertex table.
-    first_copy: HashMap<u32, u32>,
+    first_copy: IndexMap<u32>,
     next_copy: Vec<u32>,
 }
 

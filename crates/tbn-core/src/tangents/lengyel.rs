@@ -14,12 +14,11 @@
 //! are reported; their corners borrow the vertex's frame, or fall back to
 //! [`super::basis::frame_from_normal`] when the vertex has none.
 
-use std::collections::HashMap;
-
 use glam::{DVec3, Vec3, Vec4};
 
 use super::assemble::{Fallback, Splitter, cleaned, corner_frame, fill_missing, finish};
 use super::face_derivatives::{FaceDerivatives, FaceLanes, solve, solve_chunk};
+use super::index_hash::IndexMap;
 use super::lanes;
 use super::vector::{Real, Sums, Vector, uv};
 use super::{FaceWeighting, Precision, Prepared, TangentFrames, TangentMethod, TangentReport};
@@ -244,7 +243,7 @@ fn run<V: Vector>(
     let mut b_sums = vec![V::ZERO; n];
     let mut tag = vec![0u8; n];
     // Vertices of both orientations: [the dense sums' copy, the other side's sums].
-    let mut other: HashMap<u32, [Slot<V>; 2]> = HashMap::new();
+    let mut other: IndexMap<[Slot<V>; 2]> = IndexMap::default();
     let mut report = TangentReport::default();
     let faces = input.indices.len() / 3;
     let mut terms: Vec<Term<V>> = Vec::with_capacity(lanes::LANES);

@@ -16,11 +16,13 @@ mod assemble;
 pub mod basis;
 pub mod face_derivatives;
 mod frames;
+mod index_hash;
 mod lanes;
 pub mod lengyel;
 pub mod mikktspace;
 #[cfg(feature = "reference")]
 pub mod mikktspace_reference;
+mod radix_sort;
 pub mod seed;
 mod vector;
 

@@ -23,9 +23,9 @@
 
 use glam::{Vec3, Vec4};
 
-use std::collections::HashMap;
-
 use super::super::assemble::{Fallback, Splitter, cleaned_or_fallback, finish};
+use super::super::index_hash::IndexMap;
+use super::super::radix_sort;
 use super::super::{Prepared, TangentFrames, TangentMethod, TangentReport, UvReader, basis};
 use super::evaluate::{Geometry, LANES, Lanes, Sink, Tris, corner_angle, st_terms, within_60};
 use super::group_with_any;
@@ -188,18 +188,23 @@ pub(super) fn generate(input: &Prepared<'_>, small_fan: usize) -> Option<Tangent
     if !dirty.is_empty() {
         fallen_back.sort_unstable();
     }
-    let mut disagreeing: Vec<(u32, Vec4, bool)> =
-        outs.into_iter().flat_map(|o| o.disagreeing).collect();
-    disagreeing.sort_unstable_by_key(|&(c, ..)| c);
+    // Each block's list is sorted by corner (in place, in the parallel pass, and here
+    // the dirty fans'), and the lists are merged as they are read, not concatenated.
+    let mut lists: Vec<Vec<(u32, Vec4, bool)>> = outs.into_iter().map(|o| o.disagreeing).collect();
+    if let Some(last) = lists.last_mut().filter(|_| !dirty.is_empty()) {
+        radix_sort::sort_by_key(last, |&(c, ..)| c);
+    }
     if !degenerate.is_empty() {
-        let borrowed = borrow(input, &degenerate, &tangents, &disagreeing, &fallen_back);
-        report.fallback_corners += borrowed.1;
-        disagreeing.extend(borrowed.0);
-        disagreeing.sort_unstable_by_key(|&(c, ..)| c);
+        let (borrowed, fallbacks) =
+            borrow(input, &degenerate, &tangents, merged(&lists), &fallen_back);
+        report.fallback_corners += fallbacks;
+        // Ascending too, and no corner is in two lists (the degenerate triangles' corners
+        // have no bucket).
+        lists.push(borrowed);
     }
     report.degenerate_triangles = degenerate;
     let mut split = Splitter::default();
-    for (c, frame, _) in disagreeing {
+    for (c, frame, _) in merged(&lists) {
         split.place(&mut tangents, c as usize, indices[c as usize], frame);
     }
     for (v, t) in tangents.iter_mut().enumerate() {
@@ -217,22 +222,48 @@ pub(super) fn generate(input: &Prepared<'_>, small_fan: usize) -> Option<Tangent
     ))
 }
 
+/// The entries of `lists`, each ascending by corner (and no corner in two), in corner
+/// order: a k-way merge through a heap of the lists' next corners.
+fn merged(lists: &[Vec<(u32, Vec4, bool)>]) -> impl Iterator<Item = (u32, Vec4, bool)> + '_ {
+    use std::cmp::Reverse;
+    use std::collections::binary_heap::{BinaryHeap, PeekMut};
+    let mut at = vec![0usize; lists.len()];
+    let mut heap: BinaryHeap<Reverse<(u32, usize)>> = (lists.iter().enumerate())
+        .filter_map(|(i, list)| list.first().map(|e| Reverse((e.0, i))))
+        .collect();
+    std::iter::from_fn(move || {
+        let mut top = heap.peek_mut()?;
+        let Reverse((_, i)) = *top;
+        let entry = lists[i][at[i]];
+        at[i] += 1;
+        match lists[i].get(at[i]) {
+            // Replaced in place: one sift down instead of a pop and a push.
+            Some(next) => *top = Reverse((next.0, i)),
+            None => {
+                PeekMut::pop(top);
+            }
+        }
+        Some(entry)
+    })
+}
+
 /// Step 6 for the corners of the degenerate triangles (ascending): each takes the frame
 /// of the first healthy corner at its vertex (the lowest corner of its vertex's fan),
 /// counted as a fallback where that one fell back, or the fallback where its vertex has
-/// no healthy corner. Returns the corners whose vertex has no single frame in
-/// `tangents` (to be placed), and the fallback count.
+/// no healthy corner. `disagreeing` are the healthy corners whose vertex has no single
+/// frame in `tangents`, ascending. Returns the degenerate corners whose vertex has no
+/// single frame in `tangents` (to be placed, ascending), and the fallback count.
 fn borrow(
     input: &Prepared<'_>,
     degenerate: &[u32],
     tangents: &[Vec4],
-    disagreeing: &[(u32, Vec4, bool)],
+    disagreeing: impl Iterator<Item = (u32, Vec4, bool)>,
     fallen_back: &[u32],
 ) -> (Vec<(u32, Vec4, bool)>, usize) {
     // Per vertex whose corners disagree, its first corner's (cleaned) frame and whether
     // it fell back; `disagreeing` ascends, so the first entry of a vertex is its lowest.
-    let mut first: HashMap<u32, (Vec4, bool)> = HashMap::new();
-    for &(c, frame, fell_back) in disagreeing {
+    let mut first: IndexMap<(Vec4, bool)> = IndexMap::default();
+    for (c, frame, fell_back) in disagreeing {
         first
             .entry(input.indices[c as usize])
             .or_insert((frame, fell_back));
@@ -359,6 +390,11 @@ fn block(
         result.dirty.push((v0 + i) as u32);
         from = i + 1;
     }
+    // In corner order for the serial end's merge (a comparison sort of these 24-byte
+    // entries took a fifth of the degenerate torus's time).
+    radix_sort::sort_by_key(&mut result.disagreeing, |&(c, ..)| c);
+    // Kept until the end: at its length, not the up to twice that pushing left.
+    result.disagreeing.shrink_to_fit();
     result
 }
 
