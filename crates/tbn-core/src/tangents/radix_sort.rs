@@ -78,8 +78,8 @@ mod tests {
 
     proptest! {
         /// The keys come out ascending and the elements are the same multiset: against
-        /// the standard sort, on lists that take every path (small, one level, several),
-        /// with keys of every width and repeated keys.
+        /// the standard sort, on small lists and lists of one counting level, with keys
+        /// of every width and repeated keys.
         #[test]
         fn sorts_like_the_standard_sort(
             keys in prop::collection::vec(any::<u32>(), 0..3000),
@@ -97,15 +97,21 @@ mod tests {
         }
     }
 
-    /// A large list of distinct keys (several levels deep, buckets large and small) ends
-    /// sorted.
+    /// Large lists of distinct keys end sorted: a permutation whose top-level buckets
+    /// are at most [`SMALL`] long (all finished by comparison), and consecutive keys
+    /// from an offset, whose buckets are twice that and take a second counting level.
     #[test]
-    fn sorts_a_large_permutation() {
-        let n = 300_000u32;
+    fn sorts_large_lists_on_every_level() {
         // Multiplying by an odd number permutes 0..2^19.
-        let mut items: Vec<u32> = (0..n)
+        let mut items: Vec<u32> = (0..300_000u32)
             .map(|i| i.wrapping_mul(2_654_435_761) & ((1 << 19) - 1))
             .collect();
+        sort_by_key(&mut items, |&x| x);
+        assert!(items.windows(2).all(|w| w[0] < w[1]));
+        // 2^20 + 0..300 000, reversed: 21 bits, so the top digit is bits 10..20 and each
+        // bucket holds 1024 keys, in descending order until the second level sorts them.
+        let mut items: Vec<u32> = (0..300_000u32).rev().map(|i| (1 << 20) + i).collect();
+        const { assert!(1 << 10 > super::SMALL) };
         sort_by_key(&mut items, |&x| x);
         assert!(items.windows(2).all(|w| w[0] < w[1]));
     }

@@ -18,8 +18,8 @@
 //! Memory, beyond the result: the vertex buckets (4 bytes a corner and a vertex), each
 //! thread's window of triangle data (a block's triangles, 28 bytes each), before them
 //! the weld's hashes, partition order and per-partition tables (about 16 bytes a vertex),
-//! and after them what [`group_with_any`] keeps for its fans (about 21 bytes a corner of
-//! theirs).
+//! and after them what [`group_with_any`] needs for its fans (about 29 bytes a corner of
+//! theirs while it floods, 20 for their frames after).
 
 use glam::{Vec3, Vec4};
 
@@ -162,7 +162,8 @@ pub(super) fn generate(input: &Prepared<'_>, small_fan: usize) -> Option<Tangent
         blocks.iter_mut().map(|b| run(&mut scratch, b)).collect()
     };
     drop(blocks);
-    // The fans that hold a group-with-any triangle, in the reference's order.
+    // The fans that hold a group-with-any triangle (in vertex order), solved in the
+    // reference's order.
     let dirty: Vec<u32> = outs.iter().flat_map(|o| o.dirty.iter().copied()).collect();
     let mut report = TangentReport::default();
     if !dirty.is_empty() {
@@ -830,6 +831,51 @@ mod tests {
             order_mattered > 0,
             "no mesh where the triangle order decides a w"
         );
+    }
+
+    /// A mesh of two fan-pass blocks (4941 vertices) with group-with-any triangles in
+    /// both, fans that hold no healthy corner (they fall back), vertices in the second
+    /// block whose one frame falls back (normals along ∂P/∂u), and degenerate triangles
+    /// beside both kinds of fallback, which borrow: the general path's bits, report
+    /// included.
+    #[test]
+    fn direct_path_equals_the_general_path_with_group_with_any_triangles_across_blocks() {
+        // Seed 0: the UVs are the grid's own, so every healthy triangle's ∂P/∂u is +x.
+        let mut mesh = patch(80, 60, 0.0);
+        assert!(mesh.0.len() > super::BLOCK);
+        // A corner of collapsed UVs around vertex 0: fans with no healthy corner.
+        for (p, uv) in mesh.0.iter().zip(mesh.2.iter_mut()) {
+            if p.x < 4.0 && p.y < 4.0 {
+                *uv = Vec2::splat(0.25);
+            }
+        }
+        let count = mesh.3.len() / 3;
+        for t in (5..count).step_by(37) {
+            let uv = mesh.2[mesh.3[3 * t] as usize];
+            for k in 1..3 {
+                mesh.2[mesh.3[3 * t + k] as usize] = uv;
+            }
+        }
+        for v in (4200..mesh.1.len()).step_by(13) {
+            mesh.1[v] = Vec3::X;
+        }
+        for t in (0..count).step_by(11) {
+            mesh.3[3 * t + 1] = mesh.3[3 * t];
+        }
+        assert!(
+            compare(&mesh, UvConvention::BottomLeft),
+            "the direct path ran"
+        );
+        let input = Prepared::new(
+            view(&mesh, UvConvention::BottomLeft),
+            TangentMethod::MikkTSpace,
+            true,
+        )
+        .expect("valid");
+        let report = generate_general(&input).report;
+        assert!(!report.zero_uv_area_triangles.is_empty());
+        assert!(!report.degenerate_triangles.is_empty());
+        assert!(report.fallback_corners > 0);
     }
 
     /// The simple fan takes one open or closed manifold fan, and declines two fans at one

@@ -14,9 +14,10 @@
 //! are its frames bit for bit. A corner no group reaches (a group-with-any triangle whose
 //! fan has no healthy corner connected to it) has no frame, as on the general path.
 //!
-//! Memory: per member of these fans, its slot, its triangle's orientation and entry in
-//! the list of group-with-any triangles, its two neighbours and its group (21 bytes), and
-//! 5 bytes per group-with-any triangle.
+//! Memory: while flooding, per member of these fans, its slot, its triangle's
+//! orientation and entry in the list of group-with-any triangles, its two neighbours,
+//! its group and, for a healthy one, its seed entry (about 29 bytes), and 5 bytes per
+//! group-with-any triangle; after, per member, its slot and frame (20 bytes).
 
 use glam::Vec4;
 

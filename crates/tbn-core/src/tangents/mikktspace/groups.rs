@@ -335,7 +335,8 @@ pub(super) struct FanScratch {
     ordered_tris: Vec<Triangle>,
 }
 
-/// A fan met a group-with-any triangle, which only [`groups_in_triangle_order`] handles.
+/// A fan met a group-with-any triangle, which [`groups_in_triangle_order`] handles (and,
+/// on the direct path, `group_with_any::solve`).
 #[derive(Debug)]
 pub(super) struct GroupWithAny;
 
