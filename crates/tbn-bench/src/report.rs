@@ -220,14 +220,14 @@ fn round_ratios(a: &Row, b: &Row) -> Option<Vec<f64>> {
 /// [`speed_ratio`] with, where the rounds pair up, the middle half of the rounds' ratios
 /// (first to third quartile), which shows how much the host moved them: `1.31× (1.17–1.37)`.
 fn speed_ratio_with_spread(a: &Row, b: &Row) -> String {
-    let ratio = speed_ratio(a, b);
     match round_ratios(a, b) {
         Some(r) => format!(
-            "{ratio:.2}× ({:.2}–{:.2})",
+            "{:.2}× ({:.2}–{:.2})",
+            crate::generator::median(&r),
             r[r.len() / 4],
             r[3 * r.len() / 4]
         ),
-        None => format!("{ratio:.2}×"),
+        None => format!("{:.2}×", speed_ratio(a, b)),
     }
 }
 

@@ -86,6 +86,15 @@ impl BlockOut {
         }
         None
     }
+
+    /// Readies the disagreeing corners for the serial end's merge: in corner order (a
+    /// comparison sort of these 24-byte entries took a fifth of the degenerate torus's
+    /// time), and at their length (they are kept until the end; pushing left up to twice
+    /// that).
+    fn finish(&mut self) {
+        radix_sort::sort_by_key(&mut self.disagreeing, |&(c, ..)| c);
+        self.disagreeing.shrink_to_fit();
+    }
 }
 
 /// Runs the method on a clean mesh (see the module documentation); `None` otherwise.
@@ -177,6 +186,7 @@ pub(super) fn generate(input: &Prepared<'_>, small_fan: usize) -> Option<Tangent
             }
         }
         report.zero_uv_area_triangles = any.triangles;
+        out.finish();
         outs.push(out);
     }
     drop(corner_of);
@@ -189,12 +199,9 @@ pub(super) fn generate(input: &Prepared<'_>, small_fan: usize) -> Option<Tangent
     if !dirty.is_empty() {
         fallen_back.sort_unstable();
     }
-    // Each block's list is sorted by corner (in place, in the parallel pass, and here
-    // the dirty fans'), and the lists are merged as they are read, not concatenated.
+    // Each list is sorted by corner (`BlockOut::finish`), and the lists are merged as
+    // they are read, not concatenated.
     let mut lists: Vec<Vec<(u32, Vec4, bool)>> = outs.into_iter().map(|o| o.disagreeing).collect();
-    if let Some(last) = lists.last_mut().filter(|_| !dirty.is_empty()) {
-        radix_sort::sort_by_key(last, |&(c, ..)| c);
-    }
     if !degenerate.is_empty() {
         let (borrowed, fallbacks) =
             borrow(input, &degenerate, &tangents, merged(&lists), &fallen_back);
@@ -391,11 +398,7 @@ fn block(
         result.dirty.push((v0 + i) as u32);
         from = i + 1;
     }
-    // In corner order for the serial end's merge (a comparison sort of these 24-byte
-    // entries took a fifth of the degenerate torus's time).
-    radix_sort::sort_by_key(&mut result.disagreeing, |&(c, ..)| c);
-    // Kept until the end: at its length, not the up to twice that pushing left.
-    result.disagreeing.shrink_to_fit();
+    result.finish();
     result
 }
 
