@@ -27,7 +27,9 @@ use super::super::assemble::{Fallback, Splitter, cleaned_or_fallback, finish};
 use super::super::index_hash::IndexMap;
 use super::super::radix_sort;
 use super::super::{Prepared, TangentFrames, TangentMethod, TangentReport, UvReader, basis};
-use super::evaluate::{Geometry, LANES, Lanes, Sink, Tris, corner_angle, st_terms, within_60};
+use super::evaluate::{
+    Geometry, LANES, Sink, TriangleLanes, Tris, corner_angle, st_terms, within_60,
+};
 use super::group_with_any;
 use super::groups::{self, FanScratch, GroupWithAny};
 use super::weld;
@@ -369,8 +371,17 @@ fn block(
         .fold((u32::MAX, 0), |(lo, hi), &c| (lo.min(c / 3), hi.max(c / 3)));
     s.window.clear();
     if lo <= hi && ((hi - lo) as usize) < slots.len() {
-        s.window
-            .extend((lo as usize..=hi as usize).map(|g| geometry.computed(g, uvs)));
+        // Reserved at once: growing chunk by chunk would leave up to twice the room.
+        s.window.reserve_exact((hi - lo + 1) as usize);
+        let mut gs = [0u32; LANES];
+        for first in (lo..=hi).step_by(LANES) {
+            let len = (hi - first + 1).min(LANES as u32) as usize;
+            for (l, g) in gs[..len].iter_mut().enumerate() {
+                *g = first + l as u32;
+            }
+            let tris = geometry.computed_lanes(&gs[..len]);
+            s.window.extend((0..len).map(|l| tris.get(l)));
+        }
     }
     let geometry = &Geometry {
         tris: Tris::Window {
@@ -455,7 +466,8 @@ const SIMPLE: usize = LANES;
 /// greedy pairing is the only one) and connect them all, and whose projected derivatives
 /// all lie within 60° of the first's. Then the fan is one group of one subgroup, and its
 /// frame is [`groups::fan`]'s for every corner, by the same operations in the same order:
-/// each edge's unit vector (as `edge_units` computes it), each corner's angle ([`corner_angle`]), the
+/// its triangles' step-2 data (all at once in lanes where the block does not keep them,
+/// [`Geometry::computed_lanes`]), each edge's unit vector (as `edge_units` computes it), each corner's angle ([`corner_angle`]), the
 /// projected derivatives ([`st_terms`]) and their angle-weighted sum in ascending corner
 /// order. `Ok(None)` for any other fan; an error where a triangle is group-with-any.
 fn simple_fan(v: usize, slots: &[u32], geo: &Geometry<'_>) -> Result<Option<Vec4>, GroupWithAny> {
@@ -465,26 +477,40 @@ fn simple_fan(v: usize, slots: &[u32], geo: &Geometry<'_>) -> Result<Option<Vec4
     }
     let mut out_x = [0u32; SIMPLE];
     let mut in_x = [0u32; SIMPLE];
-    let mut st = Lanes::<2>::default();
-    let mut orientation = false;
+    let mut gs = [0u32; SIMPLE];
+    let mut tris = TriangleLanes::default();
+    // Where the block keeps no triangles (meshes without locality), none is looked up.
+    let mut all_kept = geo.keeps_any();
     for (m, &slot) in slots.iter().enumerate() {
-        let (g, i) = ((slot / 3) as usize, (slot % 3) as usize);
-        let w = geo.tri_w[g];
+        let (g, i) = (slot / 3, (slot % 3) as usize);
+        let w = geo.tri_w[g as usize];
         // Edge i runs v → w[i + 1]; edge i + 2 runs w[i + 2] → v.
         out_x[m] = w[(i + 1) % 3];
         in_x[m] = w[(i + 2) % 3];
-        let tri = geo.triangle(g);
-        if tri.group_with_any {
+        gs[m] = g;
+        if all_kept {
+            match geo.kept(g as usize) {
+                Some(tri) => tris.set(m, tri),
+                None => all_kept = false,
+            }
+        }
+    }
+    // The triangles not kept are computed, all members at once in lanes (the bits of
+    // each one's `triangle`); then the first member that is group-with-any or of another
+    // orientation than the first decides.
+    if !all_kept {
+        tris = geo.computed_lanes(&gs[..k]);
+    }
+    let orientation = tris.orientation_preserving[0];
+    for m in 0..k {
+        if tris.group_with_any[m] {
             return Err(GroupWithAny);
         }
-        if m == 0 {
-            orientation = tri.orientation_preserving;
-        } else if tri.orientation_preserving != orientation {
+        if tris.orientation_preserving[m] != orientation {
             return Ok(None);
         }
-        st.set(0, m, tri.s);
-        st.set(1, m, tri.t);
     }
+    let st = &tris.st;
     // pred[m]: the member whose outgoing edge is m's incoming edge (NONE: a boundary).
     let mut pred = [NONE; SIMPLE];
     for a in 0..k {

@@ -3,9 +3,9 @@
 
 use std::sync::atomic::{AtomicU32, Ordering};
 
-use glam::{Vec3, Vec4};
+use glam::{Vec2, Vec3, Vec4};
 
-use super::{Triangle, dot, fast_acos, normalize_or_keep, triangle_info};
+use super::{Triangle, dot, fast_acos, normalize_or_keep, not_zero, triangle_info};
 use crate::tangents::UvReader;
 
 /// What steps 4 and 5 read: the healthy triangles' welded vertices (`tri_w[g]` for good
@@ -45,11 +45,156 @@ impl Geometry<'_> {
         }
     }
 
+    /// The UVs the triangles not kept are computed from: none where every triangle is
+    /// stored (so [`Geometry::kept`] holds them all and nothing is computed).
+    #[inline(always)]
+    fn uvs(&self) -> UvReader<'_> {
+        match self.tris {
+            Tris::Window { uvs, .. } => uvs,
+            Tris::Stored(_) => UvReader::v_up(&[]),
+        }
+    }
+
     /// Good triangle `g`'s step-2 data, computed from `uvs`.
     #[inline(always)]
     pub(super) fn computed(&self, g: usize, uvs: UvReader<'_>) -> Triangle {
         let w = self.tri_w[g].map(|v| v as usize);
         triangle_info(w.map(|v| self.positions[v]), w.map(|v| uvs.get(v)))
+    }
+
+    /// Whether any triangle is kept (stored, or in a window that is not empty).
+    #[inline(always)]
+    pub(super) fn keeps_any(&self) -> bool {
+        match self.tris {
+            Tris::Stored(_) => true,
+            Tris::Window { tris, .. } => !tris.is_empty(),
+        }
+    }
+
+    /// Good triangle `g`'s step-2 data where it is kept (stored, or in the window).
+    #[inline(always)]
+    pub(super) fn kept(&self, g: usize) -> Option<Triangle> {
+        match self.tris {
+            Tris::Stored(tris) => Some(tris[g]),
+            Tris::Window { first, tris, .. } => tris.get(g.wrapping_sub(first)).copied(),
+        }
+    }
+
+    /// [`Geometry::computed`] for good triangles `gs` (at most [`LANES`]), lane by lane.
+    #[inline(always)]
+    pub(super) fn computed_lanes(&self, gs: &[u32]) -> TriangleLanes {
+        let uvs = self.uvs();
+        let mut d = TriangleDifferences::default();
+        for (l, &g) in gs.iter().enumerate() {
+            let w = self.tri_w[g as usize].map(|v| v as usize);
+            d.set(l, w.map(|v| self.positions[v]), w.map(|v| uvs.get(v)));
+        }
+        TriangleLanes::computed(&d)
+    }
+}
+
+/// [`triangle_info`]'s inputs for up to [`LANES`] triangles, component-major: the edges
+/// `p1 − p0`, `p2 − p0` (`dv`) and the UV differences `tx1 − tx0`, `tx2 − tx0` (`dtx`).
+#[derive(Default)]
+pub(super) struct TriangleDifferences {
+    dv: [Lane3; 2],
+    dtx: [[[f32; LANES]; 2]; 2],
+}
+
+impl TriangleDifferences {
+    /// Lane `l`: the triangle with corner positions `p` and UVs `tx` (v up), whose
+    /// differences are taken as [`triangle_info`] takes them.
+    #[inline(always)]
+    pub(super) fn set(&mut self, l: usize, p: [Vec3; 3], tx: [Vec2; 3]) {
+        for k in 0..2 {
+            let (dv, dtx) = (p[k + 1] - p[0], tx[k + 1] - tx[0]);
+            for (axis, c) in dv.to_array().into_iter().enumerate() {
+                self.dv[k][axis][l] = c;
+            }
+            self.dtx[k][0][l] = dtx.x;
+            self.dtx[k][1][l] = dtx.y;
+        }
+    }
+}
+
+/// Up to [`LANES`] triangles' step-2 data ([`Triangle`]), component-major.
+#[derive(Default)]
+pub(super) struct TriangleLanes {
+    /// [`Triangle::s`] (vector 0) and [`Triangle::t`] (vector 1).
+    pub(super) st: Lanes<2>,
+    /// [`Triangle::orientation_preserving`].
+    pub(super) orientation_preserving: [bool; LANES],
+    /// [`Triangle::group_with_any`].
+    pub(super) group_with_any: [bool; LANES],
+}
+
+impl TriangleLanes {
+    /// [`triangle_info`] lane by lane: the same operations in the same order on each
+    /// lane (`triangle_lanes_equal_triangle_info` checks the bits), with the branches
+    /// turned into selects so that the lanes vectorise. Lanes whose UVs span no area
+    /// compute values they then drop, as the scalar code never computes them.
+    #[inline(always)]
+    pub(super) fn computed(d: &TriangleDifferences) -> TriangleLanes {
+        let (dv, dtx) = (&d.dv, &d.dtx);
+        let mut signed = [0.0f32; LANES];
+        for l in 0..LANES {
+            signed[l] = dtx[0][0][l] * dtx[1][1][l] - dtx[0][1][l] * dtx[1][0][l];
+        }
+        // Mikkelsen's thesis eq. 18 and 19.
+        let (mut s, mut t) = ([[0.0f32; LANES]; 3], [[0.0f32; LANES]; 3]);
+        for axis in 0..3 {
+            for l in 0..LANES {
+                s[axis][l] = dtx[1][1][l] * dv[0][axis][l] - dtx[0][1][l] * dv[1][axis][l];
+                t[axis][l] = -dtx[1][0][l] * dv[0][axis][l] + dtx[0][0][l] * dv[1][axis][l];
+            }
+        }
+        let mut out = TriangleLanes::default();
+        let (mut rs, mut rt, mut sign) = ([0.0f32; LANES], [0.0f32; LANES], [0.0f32; LANES]);
+        let mut live = [false; LANES];
+        for l in 0..LANES {
+            let area = signed[l].abs();
+            let orientation_preserving = signed[l] > 0.0;
+            live[l] = not_zero(area);
+            sign[l] = if orientation_preserving { 1.0 } else { -1.0 };
+            let s_len = (s[0][l] * s[0][l] + s[1][l] * s[1][l] + s[2][l] * s[2][l]).sqrt();
+            let t_len = (t[0][l] * t[0][l] + t[1][l] * t[1][l] + t[2][l] * t[2][l]).sqrt();
+            // `normalize_or_keep`'s factor: the reciprocal length, or 1 (which keeps the
+            // vector's bits) where every component is at most FLT_MIN.
+            let nonzero = |v: &Lane3| not_zero(v[0][l]) || not_zero(v[1][l]) || not_zero(v[2][l]);
+            rs[l] = if nonzero(&s) { s_len.recip() } else { 1.0 };
+            rt[l] = if nonzero(&t) { t_len.recip() } else { 1.0 };
+            let (s_mag, t_mag) = (s_len / area, t_len / area);
+            out.orientation_preserving[l] = orientation_preserving;
+            out.group_with_any[l] = !(live[l] && not_zero(s_mag) && not_zero(t_mag));
+        }
+        for axis in 0..3 {
+            for l in 0..LANES {
+                let (sv, tv) = (s[axis][l] * rs[l] * sign[l], t[axis][l] * rt[l] * sign[l]);
+                out.st.v[0][axis][l] = if live[l] { sv } else { 0.0 };
+                out.st.v[1][axis][l] = if live[l] { tv } else { 0.0 };
+            }
+        }
+        out
+    }
+
+    /// Sets lane `l` to `tri`.
+    #[inline(always)]
+    pub(super) fn set(&mut self, l: usize, tri: Triangle) {
+        self.st.set(0, l, tri.s);
+        self.st.set(1, l, tri.t);
+        self.orientation_preserving[l] = tri.orientation_preserving;
+        self.group_with_any[l] = tri.group_with_any;
+    }
+
+    /// Lane `l` as a [`Triangle`].
+    #[inline(always)]
+    pub(super) fn get(&self, l: usize) -> Triangle {
+        Triangle {
+            s: self.st.get(0, l),
+            t: self.st.get(1, l),
+            orientation_preserving: self.orientation_preserving[l],
+            group_with_any: self.group_with_any[l],
+        }
     }
 }
 
@@ -445,6 +590,67 @@ pub(super) fn corner_angle(e0: Vec3, e1: Vec3) -> f32 {
 mod tests {
     use super::super::project;
     use super::*;
+
+    /// Step 2 in lanes is [`triangle_info`] bit for bit, lane by lane, on random
+    /// triangles of every scale: zero, sub-normal and huge edges, UVs that span no area
+    /// (repeated or collinear points), derivatives that vanish along one axis, and both
+    /// orientations; and each lane is its own triangle (lanes with fewer triangles than
+    /// lanes leave the others out).
+    #[test]
+    fn triangle_lanes_equal_triangle_info() {
+        let mut next = crate::tangents::lanes::testing::xorshift(0x9e37_79b9_7f4a_7c15);
+        let value = |r: u64| {
+            let mantissa = (r >> 40) as f32 / (1u64 << 24) as f32 - 0.5;
+            match r % 9 {
+                0 => 0.0,
+                1 => mantissa * 1e-39,
+                2 => mantissa * 1e-20,
+                3 => mantissa * 1e18,
+                4 => (r >> 50) as f32 / 8.0,
+                _ => mantissa * 4.0,
+            }
+        };
+        let (mut zero_area, mut group_with_any, mut flipped, mut kept) = (0, 0, 0, 0);
+        for round in 0..40_000 {
+            let len = 1 + round % LANES;
+            let mut d = TriangleDifferences::default();
+            let mut scalar = Vec::new();
+            for l in 0..len {
+                let mut p: [Vec3; 3] =
+                    std::array::from_fn(|_| Vec3::new(value(next()), value(next()), value(next())));
+                let mut tx: [Vec2; 3] =
+                    std::array::from_fn(|_| Vec2::new(value(next()), value(next())));
+                match next() % 6 {
+                    // Repeated UV points, or collinear ones: no UV area.
+                    0 => tx[2] = tx[next() as usize % 2],
+                    1 => tx[2] = tx[0] + (tx[1] - tx[0]) * 2.0,
+                    // An edge along which the positions do not move.
+                    2 => p[1] = p[0],
+                    _ => {}
+                }
+                d.set(l, p, tx);
+                scalar.push(triangle_info(p, tx));
+            }
+            let lanes = TriangleLanes::computed(&d);
+            let bits = |v: Vec3| v.to_array().map(f32::to_bits);
+            for (l, want) in scalar.iter().enumerate() {
+                let got = lanes.get(l);
+                assert_eq!(bits(got.s), bits(want.s), "round {round} lane {l}");
+                assert_eq!(bits(got.t), bits(want.t), "round {round} lane {l}");
+                assert_eq!(got.orientation_preserving, want.orientation_preserving);
+                assert_eq!(got.group_with_any, want.group_with_any);
+                zero_area += usize::from(want.s == Vec3::ZERO && want.t == Vec3::ZERO);
+                group_with_any += usize::from(want.group_with_any);
+                flipped += usize::from(!want.orientation_preserving);
+                // A vector that normalisation keeps as it is (every component ≤ FLT_MIN).
+                kept += usize::from(
+                    want.s != Vec3::ZERO && want.s.abs().max_element() <= f32::MIN_POSITIVE,
+                );
+            }
+        }
+        // The cases above all occur (zero vectors also come from overflowing lengths).
+        assert!(zero_area > 1000 && group_with_any > 1000 && flipped > 1000 && kept > 0);
+    }
 
     /// The lane-wise terms are the scalar reference operations bit for bit, on random
     /// vectors of every scale, zero and sub-normal ones included.
