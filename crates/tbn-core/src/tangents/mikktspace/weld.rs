@@ -6,9 +6,12 @@ use super::NONE;
 use crate::tangents::UvReader;
 
 /// Canonical bits of a float for welding: −0 and +0 weld, as `==` does in the reference.
+/// Adding +0 turns −0 into +0 and leaves every other number's bits as they are (one
+/// addition, not a compare and a select); a NaN comes out quiet, and vertices with a NaN
+/// take part in no healthy triangle, so how they weld changes nothing.
 #[inline]
 pub(super) fn key_bits(x: f32) -> u32 {
-    if x == 0.0 { 0 } else { x.to_bits() }
+    (x + 0.0).to_bits()
 }
 
 /// The vertices' attributes, keyed by their bits (see [`key_bits`]).
@@ -66,17 +69,22 @@ fn partition(keys: &Keys<'_>) -> Partitions {
     let n = keys.positions.len();
     let bits = (n / PARTITION).max(1).next_power_of_two().trailing_zeros();
     let parts = 1usize << bits;
-    #[cfg(feature = "parallel")]
-    let full: Vec<u64> = {
-        use rayon::prelude::*;
-        (0..n)
-            .into_par_iter()
-            .with_min_len(16 * 1024)
-            .map(|v| keys.hash(v))
-            .collect()
+    // In chunks with a plain loop each, which inlines the hash (a parallel map called it
+    // once per vertex through a closure: 120 instructions a vertex).
+    const CHUNK: usize = 16 * 1024;
+    let hash_chunk = |(c, out): (usize, &mut [u64])| {
+        for (i, h) in out.iter_mut().enumerate() {
+            *h = keys.hash(c * CHUNK + i);
+        }
     };
+    let mut full = vec![0u64; n];
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        full.par_chunks_mut(CHUNK).enumerate().for_each(hash_chunk);
+    }
     #[cfg(not(feature = "parallel"))]
-    let full: Vec<u64> = (0..n).map(|v| keys.hash(v)).collect();
+    full.chunks_mut(CHUNK).enumerate().for_each(hash_chunk);
     let part_of = |h: u64| {
         if bits == 0 {
             0
