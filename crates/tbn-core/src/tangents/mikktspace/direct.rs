@@ -482,11 +482,14 @@ fn simple_fan(v: usize, slots: &[u32], geo: &Geometry<'_>) -> Result<Option<Vec4
     // Where the block keeps no triangles (meshes without locality), none is looked up.
     let mut all_kept = geo.keeps_any();
     for (m, &slot) in slots.iter().enumerate() {
-        let (g, i) = (slot / 3, (slot % 3) as usize);
+        let g = slot / 3;
         let w = geo.tri_w[g as usize];
         // Edge i runs v → w[i + 1]; edge i + 2 runs w[i + 2] → v.
-        out_x[m] = w[(i + 1) % 3];
-        in_x[m] = w[(i + 2) % 3];
+        (out_x[m], in_x[m]) = match slot - 3 * g {
+            0 => (w[1], w[2]),
+            1 => (w[2], w[0]),
+            _ => (w[0], w[1]),
+        };
         gs[m] = g;
         if all_kept {
             match geo.kept(g as usize) {
