@@ -253,26 +253,36 @@ pub(crate) struct Prepared<'a> {
 #[derive(Clone, Copy)]
 pub(crate) struct UvReader<'a> {
     uvs: &'a [Vec2],
-    flip_v: bool,
+    /// v is read as `v · v_scale + v_offset`: (−1, 1) to flip, (1, −0) to keep.
+    v_scale: f32,
+    v_offset: f32,
 }
 
 impl<'a> UvReader<'a> {
     /// A reader of UVs that are v up already.
     pub fn v_up(uvs: &'a [Vec2]) -> Self {
-        UvReader { uvs, flip_v: false }
+        Self::new(uvs, false)
     }
 
-    /// UV `i` in the bottom-left ("v up") convention.
+    /// A reader of `uvs`, v up already, or top-left (glTF's origin) where `flip_v`.
+    fn new(uvs: &'a [Vec2], flip_v: bool) -> Self {
+        // Top-left (glTF) UVs read v up: v' = 1 − v, as `UvConvention::TopLeft.to_v_up`.
+        let (v_scale, v_offset) = if flip_v { (-1.0, 1.0) } else { (1.0, -0.0) };
+        UvReader {
+            uvs,
+            v_scale,
+            v_offset,
+        }
+    }
+
+    /// UV `i` in the bottom-left ("v up") convention, without a branch: flipped,
+    /// `v·(−1) + 1` is exactly `1 − v`, the glTF top-left origin read v up
+    /// (`UvConvention::TopLeft.to_v_up`, so the same bits as a converted copy); kept,
+    /// `v·1 + (−0)` is exactly `v`, −0 included (`uv_reader_reads_as_to_v_up`).
     #[inline(always)]
     pub fn get(self, i: usize) -> Vec2 {
         let uv = self.uvs[i];
-        if self.flip_v {
-            // The glTF top-left origin, read v up: the same `to_v_up`, so the same bits as
-            // a converted copy.
-            crate::mesh::UvConvention::TopLeft.to_v_up(uv)
-        } else {
-            uv
-        }
+        Vec2::new(uv.x, uv.y * self.v_scale + self.v_offset)
     }
 }
 
@@ -388,10 +398,7 @@ impl<'a> Prepared<'a> {
     /// [`Prepared::uv`] for a loop: the slice and the flip read once.
     #[inline]
     pub fn uv_reader(&self) -> UvReader<'_> {
-        UvReader {
-            uvs: &self.uvs,
-            flip_v: self.flip_v,
-        }
+        UvReader::new(&self.uvs, self.flip_v)
     }
 
     /// True when every attribute of triangle `t` is finite.
@@ -557,6 +564,41 @@ pub fn generate_corners(mesh: MeshView<'_>) -> Result<CornerTangents, TangentErr
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    use crate::mesh::UvConvention;
+
+    /// The branch-free reader gives `to_v_up`'s bits in both conventions: signed zeros,
+    /// sub-normals, values on both sides of 1 and huge ones; u is never touched.
+    #[test]
+    fn uv_reader_reads_as_to_v_up() {
+        let mut next = lanes::testing::xorshift(0x2545_f491_4f6c_dd1d);
+        let mut uvs = vec![
+            Vec2::new(-0.0, -0.0),
+            Vec2::new(0.0, 0.0),
+            Vec2::new(1.0, 1.0),
+            Vec2::new(-1.0, 2.0),
+            Vec2::new(1e-45, -1e-45),
+            Vec2::new(f32::MAX, -f32::MAX),
+            Vec2::new(0.5, 1.0 - f32::EPSILON / 2.0),
+        ];
+        let mut value = || {
+            let r = next();
+            let scale = [1e-40, 1e-8, 1.0, 3.0, 1e30][(r % 5) as usize];
+            ((r >> 40) as f32 / (1u64 << 24) as f32 - 0.5) * scale
+        };
+        uvs.extend((0..10_000).map(|_| Vec2::new(value(), value())));
+        for convention in [UvConvention::BottomLeft, UvConvention::TopLeft] {
+            let reader = UvReader::new(&uvs, convention == UvConvention::TopLeft);
+            for (i, &uv) in uvs.iter().enumerate() {
+                let bits = |v: Vec2| v.to_array().map(f32::to_bits);
+                assert_eq!(
+                    bits(reader.get(i)),
+                    bits(convention.to_v_up(uv)),
+                    "{uv} {convention:?}"
+                );
+            }
+        }
+    }
 
     #[test]
     fn every_method_parses_back_from_its_name() {
