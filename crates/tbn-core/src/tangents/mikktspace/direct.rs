@@ -467,9 +467,9 @@ const SIMPLE: usize = LANES;
 /// all lie within 60° of the first's. Then the fan is one group of one subgroup, and its
 /// frame is [`groups::fan`]'s for every corner, by the same operations in the same order:
 /// its triangles' step-2 data (all at once in lanes where the block does not keep them,
-/// [`Geometry::computed_lanes`]), each edge's unit vector (as `edge_units` computes it), each corner's angle ([`corner_angle`]), the
-/// projected derivatives ([`st_terms`]) and their angle-weighted sum in ascending corner
-/// order. `Ok(None)` for any other fan; an error where a triangle is group-with-any.
+/// [`Geometry::computed_lanes`]), each edge's unit vector (as `edge_units` computes it),
+/// each corner's angle ([`corner_angle`]), the projected derivatives ([`st_terms`]) and
+/// their angle-weighted sum in ascending corner order. `Ok(None)` for any other fan; an error where a triangle is group-with-any.
 fn simple_fan(v: usize, slots: &[u32], geo: &Geometry<'_>) -> Result<Option<Vec4>, GroupWithAny> {
     let k = slots.len();
     if k > SIMPLE {
