@@ -241,7 +241,8 @@ pub(crate) struct Prepared<'a> {
     /// when `flip_v` is set. Read them through [`Prepared::uv`] where that can be.
     pub uvs: std::borrow::Cow<'a, [Vec2]>,
     /// `uvs` are top-left ("v down") and [`Prepared::uv`] turns them v up as it reads them
-    /// (seed and Lengyel, which read each UV a few times, so need no converted copy).
+    /// (seed, Lengyel and MikkTSpace's direct path, which read each UV a few times, so
+    /// need no converted copy; MikkTSpace's general path converts them: `v_up_uvs`).
     pub flip_v: bool,
     pub indices: &'a [u32],
     pub position_scale_exponent: i32,

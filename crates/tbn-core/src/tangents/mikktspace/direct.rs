@@ -349,7 +349,8 @@ struct Scratch {
 
 /// The fans of vertices `v0..v0 + out.len()`: `slots` are their buckets (from `start`,
 /// offset by the block's first), `out` their frames; `geometry`'s triangles are computed
-/// from `uvs`. A fan that holds a group-with-any triangle is left unsolved, and listed.
+/// from `uvs` (the same reader as `geometry`'s). A fan that holds a group-with-any
+/// triangle is left unsolved, and listed.
 // The block's parts, each read where it is needed.
 #[allow(clippy::too_many_arguments)]
 fn block(
@@ -469,7 +470,8 @@ const SIMPLE: usize = LANES;
 /// its triangles' step-2 data (all at once in lanes where the block does not keep them,
 /// [`Geometry::computed_lanes`]), each edge's unit vector (as `edge_units` computes it),
 /// each corner's angle ([`corner_angle`]), the projected derivatives ([`st_terms`]) and
-/// their angle-weighted sum in ascending corner order. `Ok(None)` for any other fan; an error where a triangle is group-with-any.
+/// their angle-weighted sum in ascending corner order. `Ok(None)` for any other fan; an
+/// error where a triangle is group-with-any.
 fn simple_fan(v: usize, slots: &[u32], geo: &Geometry<'_>) -> Result<Option<Vec4>, GroupWithAny> {
     let k = slots.len();
     if k > SIMPLE {
@@ -908,6 +910,69 @@ mod tests {
         assert!(!report.zero_uv_area_triangles.is_empty());
         assert!(!report.degenerate_triangles.is_empty());
         assert!(report.fallback_corners > 0);
+    }
+
+    /// A mesh without locality (its triangles shuffled, so no block keeps a window and
+    /// every simple fan computes its triangles in lanes), over many blocks, with a mirror
+    /// seam (fans of two orientations), collapsed UVs (group-with-any triangles) and
+    /// degenerate triangles: the general path's bits.
+    #[test]
+    fn direct_path_equals_the_general_path_without_locality() {
+        let mut mesh = patch(160, 120, 1.3);
+        for (p, uv) in mesh.0.iter().zip(mesh.2.iter_mut()) {
+            if p.x > 100.0 {
+                uv.x = -uv.x;
+            }
+        }
+        let count = mesh.3.len() / 3;
+        for t in (3..count).step_by(97) {
+            let uv = mesh.2[mesh.3[3 * t] as usize];
+            for k in 1..3 {
+                mesh.2[mesh.3[3 * t + k] as usize] = uv;
+            }
+        }
+        for t in (0..count).step_by(53) {
+            mesh.3[3 * t + 1] = mesh.3[3 * t];
+        }
+        // Fisher–Yates over the triangles.
+        let mut next = crate::tangents::lanes::testing::xorshift(0x2545_f491_4f6c_dd1d);
+        let mut tris: Vec<[u32; 3]> = mesh.3.as_chunks::<3>().0.to_vec();
+        for i in (1..tris.len()).rev() {
+            tris.swap(i, (next() % (i as u64 + 1)) as usize);
+        }
+        mesh.3 = tris.concat();
+        // No block keeps a window (the condition of `block`): its corners' triangles
+        // span more triangles than it has corners.
+        let (tri_w, _) = mesh.3.as_chunks::<3>();
+        let (start, corner_of, _) = super::buckets(tri_w, &mesh.0, mesh.0.len());
+        let blocks = mesh.0.len().div_ceil(super::BLOCK);
+        assert!(blocks > 4);
+        for b in 0..blocks {
+            let end = ((b + 1) * super::BLOCK).min(mesh.0.len());
+            let slots = &corner_of[start[b * super::BLOCK] as usize..start[end] as usize];
+            let (lo, hi) = slots
+                .iter()
+                .fold((u32::MAX, 0), |(lo, hi), &c| (lo.min(c / 3), hi.max(c / 3)));
+            assert!(
+                (hi - lo) as usize >= slots.len(),
+                "block {b} keeps a window"
+            );
+        }
+        for convention in [UvConvention::BottomLeft, UvConvention::TopLeft] {
+            assert!(compare(&mesh, convention), "the direct path ran");
+        }
+        let input = Prepared::new(
+            view(&mesh, UvConvention::BottomLeft),
+            TangentMethod::MikkTSpace,
+            true,
+        )
+        .expect("valid");
+        let frames = generate_general(&input);
+        assert!(!frames.report.zero_uv_area_triangles.is_empty());
+        assert!(!frames.report.degenerate_triangles.is_empty());
+        // Both orientations.
+        let w: Vec<f32> = frames.tangents.iter().map(|t| t.w).collect();
+        assert!(w.contains(&1.0) && w.contains(&-1.0));
     }
 
     /// The simple fan takes one open or closed manifold fan, and declines two fans at one

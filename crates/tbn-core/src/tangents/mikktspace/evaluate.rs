@@ -592,7 +592,8 @@ mod tests {
     use super::*;
 
     /// Step 2 in lanes is [`triangle_info`] bit for bit, lane by lane, on random
-    /// triangles of every scale: zero, sub-normal and huge edges, UVs that span no area
+    /// triangles of every scale: zero, sub-normal and huge edges (up to overflow, NaN
+    /// included), UVs that span no area
     /// (repeated or collinear points), derivatives that vanish along one axis, and both
     /// orientations; and each lane is its own triangle (lanes with fewer triangles than
     /// lanes leave the others out).
@@ -601,16 +602,20 @@ mod tests {
         let mut next = crate::tangents::lanes::testing::xorshift(0x9e37_79b9_7f4a_7c15);
         let value = |r: u64| {
             let mantissa = (r >> 40) as f32 / (1u64 << 24) as f32 - 0.5;
-            match r % 9 {
+            match r % 10 {
                 0 => 0.0,
                 1 => mantissa * 1e-39,
                 2 => mantissa * 1e-20,
                 3 => mantissa * 1e18,
                 4 => (r >> 50) as f32 / 8.0,
+                // Near f32::MAX: differences and products overflow to infinities, and
+                // their sums to NaN.
+                5 => mantissa * 2.0 * f32::MAX,
                 _ => mantissa * 4.0,
             }
         };
         let (mut zero_area, mut group_with_any, mut flipped, mut kept) = (0, 0, 0, 0);
+        let mut non_finite = 0;
         for round in 0..40_000 {
             let len = 1 + round % LANES;
             let mut d = TriangleDifferences::default();
@@ -640,6 +645,7 @@ mod tests {
                 assert_eq!(got.orientation_preserving, want.orientation_preserving);
                 assert_eq!(got.group_with_any, want.group_with_any);
                 zero_area += usize::from(want.s == Vec3::ZERO && want.t == Vec3::ZERO);
+                non_finite += usize::from(!(want.s.is_finite() && want.t.is_finite()));
                 group_with_any += usize::from(want.group_with_any);
                 flipped += usize::from(!want.orientation_preserving);
                 // A vector that normalisation keeps as it is (every component ≤ FLT_MIN).
@@ -650,6 +656,7 @@ mod tests {
         }
         // The cases above all occur (zero vectors also come from overflowing lengths).
         assert!(zero_area > 1000 && group_with_any > 1000 && flipped > 1000 && kept > 0);
+        assert!(non_finite > 100, "{non_finite}");
     }
 
     /// The lane-wise terms are the scalar reference operations bit for bit, on random
