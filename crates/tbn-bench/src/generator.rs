@@ -217,6 +217,27 @@ fn pool(threads: usize) -> Result<rayon::ThreadPool> {
         .context("thread pool")
 }
 
+/// How long every thread of a multi-thread row's pool spins, untimed, before each of the
+/// row's timed calls in [`measure_interleaved`]. Every other row is single-threaded, so a
+/// multi-thread row starts after hundreds of milliseconds in which one core of this VM
+/// was idle, and then the idle core ran at about half speed for tens of milliseconds: a
+/// 2-thread ToyCar call took 16–18 ms after 200 ms of one busy thread, 8–13 ms without
+/// it, and 10–13 ms after 50–200 ms of spinning on both (issue 11's notes). That timed
+/// the host's idle core, not the row's scaling.
+pub const MULTI_THREAD_WARM_UP: std::time::Duration = std::time::Duration::from_millis(100);
+
+/// Spins every thread of `pool` for [`MULTI_THREAD_WARM_UP`] at once; returns the
+/// threads' indices, in order.
+fn warm_up(pool: &rayon::ThreadPool) -> Vec<usize> {
+    pool.broadcast(|ctx| {
+        let t = Instant::now();
+        while t.elapsed() < MULTI_THREAD_WARM_UP {
+            std::hint::spin_loop();
+        }
+        ctx.index()
+    })
+}
+
 /// Times `runs` calls after a warm-up (which also measures the memory) on a pool of
 /// `v.threads` threads; returns the timing and the last output.
 pub fn measure(mesh: &BenchMesh, v: Variant, runs: usize) -> Result<(Timing, Output)> {
@@ -278,6 +299,9 @@ pub fn measure_interleaved(
         let n = variants.len();
         for k in (0..n).map(|i| (round + i) % n) {
             let (v, pool) = (variants[k], &pools[k]);
+            if v.threads > 1 {
+                warm_up(pool);
+            }
             let ms = pool.install(|| -> Result<f64> {
                 let t = Instant::now();
                 let out = generate(mesh, v)?;
@@ -306,6 +330,15 @@ mod tests {
 
     use super::{Generator, Output, Variant, measure_interleaved};
     use crate::meshes;
+
+    /// The warm-up spins every thread of the pool, for at least the warm-up.
+    #[test]
+    fn warm_up_spins_every_thread() {
+        let pool = super::pool(2).expect("pool");
+        let start = std::time::Instant::now();
+        assert_eq!(super::warm_up(&pool), [0, 1]);
+        assert!(start.elapsed() >= super::MULTI_THREAD_WARM_UP);
+    }
 
     /// Interleaved rounds time every variant, in order, and hand each variant's warm-up
     /// output to `inspect` in order: the seed's frames (no split) and the peer's corners.

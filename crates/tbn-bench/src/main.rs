@@ -42,6 +42,10 @@ pub struct Results {
     /// [`Row::bandwidth_floor_ms`].
     #[serde(default)]
     pub copy_bandwidth_bytes_per_s: Option<f64>,
+    /// How long a multi-thread row's threads spun, untimed, before each timed call
+    /// ([`generator::MULTI_THREAD_WARM_UP`]); null for runs made before there was one.
+    #[serde(default)]
+    pub multi_thread_warm_up_ms: Option<f64>,
     /// Frame cost of the renderer's plain and normal-mapped pipelines (null without an
     /// adapter).
     #[serde(default)]
@@ -247,6 +251,7 @@ fn run(quick: bool) -> Result<Results> {
         quick,
         results: rows,
         copy_bandwidth_bytes_per_s: Some(bandwidth),
+        multi_thread_warm_up_ms: Some(generator::MULTI_THREAD_WARM_UP.as_secs_f64() * 1e3),
         render: frame_times::render_bench(),
         inspector: frame_times::inspector_bench(),
     })
