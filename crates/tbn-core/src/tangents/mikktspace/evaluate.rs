@@ -593,10 +593,9 @@ mod tests {
 
     /// Step 2 in lanes is [`triangle_info`] bit for bit, lane by lane, on random
     /// triangles of every scale: zero, sub-normal and huge edges (up to overflow, NaN
-    /// included), UVs that span no area
-    /// (repeated or collinear points), derivatives that vanish along one axis, and both
-    /// orientations; and each lane is its own triangle (lanes with fewer triangles than
-    /// lanes leave the others out).
+    /// included), UVs that span no area (repeated or collinear points), derivatives that
+    /// vanish along one axis, and both orientations; and each lane is its own triangle
+    /// (chunks with fewer triangles than lanes leave the others out).
     #[test]
     fn triangle_lanes_equal_triangle_info() {
         let mut next = crate::tangents::lanes::testing::xorshift(0x9e37_79b9_7f4a_7c15);
