@@ -24,6 +24,7 @@
 use glam::{Vec3, Vec4};
 
 use super::super::assemble::{Fallback, Splitter, cleaned_or_fallback, finish};
+use super::super::cpu::{Cpu, for_cpu};
 use super::super::index_hash::IndexMap;
 use super::super::radix_sort;
 use super::super::{Prepared, TangentFrames, TangentMethod, TangentReport, UvReader, basis};
@@ -99,8 +100,10 @@ impl BlockOut {
     }
 }
 
-/// Runs the method on a clean mesh (see the module documentation); `None` otherwise.
-pub(super) fn generate(input: &Prepared<'_>, small_fan: usize) -> Option<TangentFrames> {
+/// Runs the method on a clean mesh (see the module documentation); `None` otherwise. The
+/// weld's test, the buckets and the fan pass run as `cpu`'s copy (the same bits on every
+/// copy).
+pub(super) fn generate(input: &Prepared<'_>, small_fan: usize, cpu: Cpu) -> Option<TangentFrames> {
     let positions = &*input.positions;
     let normals = input.normals;
     let uvs = input.uv_reader();
@@ -115,8 +118,8 @@ pub(super) fn generate(input: &Prepared<'_>, small_fan: usize) -> Option<Tangent
     // serial buckets run beside the weld's parallel test instead of after it (and are
     // dropped where the mesh is not clean); on one thread the test runs first, so that an
     // unclean mesh costs no buckets.
-    let distinct = || weld::all_distinct(positions, normals, uvs);
-    let bucketed = || buckets(tri_w, positions, vertex_count);
+    let distinct = || weld::all_distinct(positions, normals, uvs, cpu);
+    let bucketed = || buckets_for_cpu(cpu, tri_w, positions, vertex_count);
     #[cfg(feature = "parallel")]
     let (start, mut corner_of, degenerate) = if rayon::current_num_threads() > 1 {
         match rayon::join(distinct, bucketed) {
@@ -157,7 +160,9 @@ pub(super) fn generate(input: &Prepared<'_>, small_fan: usize) -> Option<Tangent
         slots_rest = rest;
     }
     let run = |scratch: &mut Scratch, (v0, out, slots): &mut (usize, &mut [Vec4], &mut [u32])| {
-        block(*v0, out, slots, &start, &geometry, uvs, scratch, small_fan)
+        block_for_cpu(
+            cpu, *v0, out, slots, &start, &geometry, uvs, scratch, small_fan,
+        )
     };
     #[cfg(feature = "parallel")]
     let mut outs: Vec<BlockOut> = {
@@ -301,6 +306,7 @@ fn borrow(
 /// The healthy triangles' corners bucketed by vertex, in ascending order within each
 /// bucket (a counting sort): bucket `v` is `corner_of[start[v]..start[v + 1]]`; and the
 /// degenerate triangles (two equal positions), ascending.
+#[inline(always)]
 fn buckets(
     tri_w: &[[u32; 3]],
     positions: &[glam::Vec3],
@@ -339,6 +345,15 @@ fn buckets(
     (start, corner_of, degenerate)
 }
 
+for_cpu! {
+    /// [`buckets`] as `cpu`'s copy.
+    fn buckets_for_cpu(
+        tri_w: &[[u32; 3]],
+        positions: &[glam::Vec3],
+        vertex_count: usize,
+    ) -> (Vec<u32>, Vec<u32>, Vec<u32>) = buckets;
+}
+
 /// Reusable buffers of [`block`].
 #[derive(Default)]
 struct Scratch {
@@ -347,12 +362,28 @@ struct Scratch {
     window: Vec<Triangle>,
 }
 
+for_cpu! {
+    /// [`block`] as `cpu`'s copy.
+    fn block_for_cpu(
+        v0: usize,
+        out: &mut [Vec4],
+        slots: &mut [u32],
+        start: &[u32],
+        geometry: &Geometry<'_>,
+        uvs: UvReader<'_>,
+        s: &mut Scratch,
+        small_fan: usize,
+    ) -> BlockOut = block;
+}
+
 /// The fans of vertices `v0..v0 + out.len()`: `slots` are their buckets (from `start`,
 /// offset by the block's first), `out` their frames; `geometry`'s triangles are computed
 /// from `uvs` (the same reader as `geometry`'s). A fan that holds a group-with-any
-/// triangle is left unsolved, and listed.
+/// triangle is left unsolved, and listed. Inlined, so that [`block_for_cpu`] compiles it
+/// (with [`fans`] and [`simple_fan`]) for the CPU.
 // The block's parts, each read where it is needed.
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 fn block(
     v0: usize,
     out: &mut [Vec4],
@@ -472,6 +503,7 @@ const SIMPLE: usize = LANES;
 /// each corner's angle ([`corner_angle`]), the projected derivatives ([`st_terms`]) and
 /// their angle-weighted sum in ascending corner order. `Ok(None)` for any other fan; an
 /// error where a triangle is group-with-any.
+#[inline(always)]
 fn simple_fan(v: usize, slots: &[u32], geo: &Geometry<'_>) -> Result<Option<Vec4>, GroupWithAny> {
     let k = slots.len();
     if k > SIMPLE {
@@ -689,7 +721,7 @@ mod tests {
         assert_eq!(report, general_report);
         let mut ran = false;
         for small in [groups::SMALL_FAN, 0] {
-            if let Some(direct) = super::generate(&input, small) {
+            if let Some(direct) = super::generate(&input, small, super::Cpu::detected()) {
                 assert!(same(&direct, &general), "{direct:?}\n{general:?}");
                 ran = true;
             }
@@ -973,6 +1005,50 @@ mod tests {
         // Both orientations.
         let w: Vec<f32> = frames.tangents.iter().map(|t| t.w).collect();
         assert!(w.contains(&1.0) && w.contains(&-1.0));
+    }
+
+    /// The copy of the weld's test, the buckets and the fan pass compiled for this CPU
+    /// (AVX2 where it has it) gives the baseline copy's bits, on meshes of several blocks
+    /// with every kind of fan: windows kept (a torus, mirrored) and none (shuffled
+    /// triangles), fans over eight corners, group-with-any and degenerate triangles.
+    #[test]
+    fn cpu_paths_give_the_same_bits() {
+        let detected = super::Cpu::detected();
+        if !detected.uses_avx2() {
+            eprintln!("notice: this CPU has no AVX2; only the baseline copy ran");
+        }
+        let mut shuffled = patch(150, 110, 0.7);
+        for t in (3..shuffled.3.len() / 3).step_by(89) {
+            let uv = shuffled.2[shuffled.3[3 * t] as usize];
+            for k in 1..3 {
+                shuffled.2[shuffled.3[3 * t + k] as usize] = uv;
+            }
+        }
+        for t in (0..shuffled.3.len() / 3).step_by(41) {
+            shuffled.3[3 * t + 1] = shuffled.3[3 * t];
+        }
+        let mut next = crate::tangents::lanes::testing::xorshift(0x9e37_79b9_7f4a_7c15);
+        let mut tris: Vec<[u32; 3]> = shuffled.3.as_chunks::<3>().0.to_vec();
+        for i in (1..tris.len()).rev() {
+            tris.swap(i, (next() % (i as u64 + 1)) as usize);
+        }
+        shuffled.3 = tris.concat();
+        let meshes = [
+            analytic_mesh(analytic::torus(120, 60, 1.0, 0.3, false)),
+            analytic_mesh(analytic::torus(120, 60, 1.0, 0.3, true)),
+            analytic_mesh(analytic::sphere(90, 60, 1.0)),
+            shuffled,
+            disc(40),
+        ];
+        for (i, mesh) in meshes.iter().enumerate() {
+            for convention in [UvConvention::BottomLeft, UvConvention::TopLeft] {
+                let input = Prepared::new(view(mesh, convention), TangentMethod::MikkTSpace, true)
+                    .expect("valid");
+                let on = |cpu| super::generate(&input, groups::SMALL_FAN, cpu).expect("clean");
+                let (fast, baseline) = (on(detected), on(super::Cpu::baseline()));
+                assert!(same(&fast, &baseline), "mesh {i}, {convention:?}");
+            }
+        }
     }
 
     /// The simple fan takes one open or closed manifold fan, and declines two fans at one

@@ -40,7 +40,9 @@
 //! (`direct`), which keeps no per-triangle table, solves each fan alone and writes each
 //! vertex's frame straight into the result, but for the fans that hold a group-with-any
 //! triangle, which it solves afterwards in the reference's triangle order
-//! (`group_with_any`); the same bits as the general path described above.
+//! (`group_with_any`); the same bits as the general path described above. Its weld test,
+//! buckets and fan pass run as the copy compiled for the CPU (AVX2 where it has it: see
+//! `super::cpu`), with the same bits as the baseline copy.
 //!
 //! The output is per corner, so a vertex whose corners land in different groups is split
 //! (never written back through the old index list, which would let the last corner win).
@@ -62,6 +64,7 @@ mod weld;
 use glam::{Vec2, Vec3, Vec4};
 
 use super::assemble::Fallback;
+use super::cpu::Cpu;
 use super::{Prepared, TangentFrames, TangentMethod, TangentReport, UvReader};
 
 pub(super) const NONE: u32 = u32::MAX;
@@ -366,7 +369,8 @@ fn solve_with<'a>(input: &'a Prepared<'a>, small_fan: usize) -> Solved<'a> {
 /// Runs the method. See the module documentation: a clean mesh takes the direct path
 /// (`direct`), any other the general one; both give the same bits.
 pub(crate) fn generate(input: &Prepared<'_>) -> TangentFrames {
-    direct::generate(input, groups::SMALL_FAN).unwrap_or_else(|| generate_general(input))
+    direct::generate(input, groups::SMALL_FAN, Cpu::detected())
+        .unwrap_or_else(|| generate_general(input))
 }
 
 /// [`generate`] on the general path, for any mesh.
@@ -388,7 +392,7 @@ fn generate_general(input: &Prepared<'_>) -> TangentFrames {
 /// (bit for bit), fallbacks included; the report is [`generate`]'s but for
 /// `unreferenced_vertices`, which stays 0 (there is no per-vertex output to give them).
 pub(crate) fn generate_corners(input: &Prepared<'_>) -> (Vec<Vec4>, TangentReport) {
-    if let Some(frames) = direct::generate(input, groups::SMALL_FAN) {
+    if let Some(frames) = direct::generate(input, groups::SMALL_FAN, Cpu::detected()) {
         // The direct path's vertices, read per corner (a clean mesh splits few).
         let mut corners: Vec<Vec4> = input
             .indices

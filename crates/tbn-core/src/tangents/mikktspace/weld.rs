@@ -4,6 +4,7 @@ use glam::Vec3;
 
 use super::NONE;
 use crate::tangents::UvReader;
+use crate::tangents::cpu::{Cpu, for_cpu};
 
 /// Canonical bits of a float for welding: −0 and +0 weld, as `==` does in the reference.
 /// Adding +0 turns −0 into +0 and leaves every other number's bits as they are (one
@@ -52,6 +53,19 @@ impl Keys<'_> {
     }
 }
 
+/// `out[i]` = the hash of vertex `first + i`.
+#[inline(always)]
+fn hashes_from(keys: &Keys<'_>, first: usize, out: &mut [u64]) {
+    for (i, h) in out.iter_mut().enumerate() {
+        *h = keys.hash(first + i);
+    }
+}
+
+for_cpu! {
+    /// [`hashes_from`] as `cpu`'s copy.
+    fn hash_chunk(keys: &Keys<'_>, first: usize, out: &mut [u64]) -> () = hashes_from;
+}
+
 /// The vertices split into partitions by the top bits of their hash (a stable counting
 /// sort, so each partition lists its vertices in ascending order), small enough that each
 /// partition's hash table stays in cache: partition `p` is
@@ -65,18 +79,15 @@ struct Partitions {
 /// Vertices per partition, about (a power of two).
 const PARTITION: usize = 4096;
 
-fn partition(keys: &Keys<'_>) -> Partitions {
+/// Hashes and partitions the vertices, hashing as `cpu`'s copy.
+fn partition(keys: &Keys<'_>, cpu: Cpu) -> Partitions {
     let n = keys.positions.len();
     let bits = (n / PARTITION).max(1).next_power_of_two().trailing_zeros();
     let parts = 1usize << bits;
     // In chunks with a plain loop each, which inlines the hash (a parallel map called it
     // once per vertex through a closure: 120 instructions a vertex).
     const CHUNK: usize = 16 * 1024;
-    let hash_chunk = |(c, out): (usize, &mut [u64])| {
-        for (i, h) in out.iter_mut().enumerate() {
-            *h = keys.hash(c * CHUNK + i);
-        }
-    };
+    let hash_chunk = |(c, out): (usize, &mut [u64])| hash_chunk(cpu, keys, c * CHUNK, out);
     let mut full = vec![0u64; n];
     #[cfg(feature = "parallel")]
     {
@@ -117,6 +128,7 @@ fn partition(keys: &Keys<'_>) -> Partitions {
 /// Welds partition `vertices` (ascending, all with the same top hash bits): `rep(i, r)`
 /// gets, for its `i`-th vertex, the lowest vertex with the same key (itself when it is
 /// the first); stops, returning false, when `rep` does.
+#[inline(always)]
 fn weld_partition(
     keys: &Keys<'_>,
     hashes: &[u32],
@@ -180,7 +192,7 @@ pub(super) fn weld(positions: &[Vec3], normals: &[Vec3], uvs: UvReader<'_>) -> V
         normals,
         uvs,
     };
-    let parts = partition(&keys);
+    let parts = partition(&keys, Cpu::detected());
     // Equal keys have equal hashes, so each class lies in one partition.
     let mut welded = vec![NONE; positions.len()];
     let mut table = Vec::new();
@@ -195,19 +207,39 @@ pub(super) fn weld(positions: &[Vec3], normals: &[Vec3], uvs: UvReader<'_>) -> V
 }
 
 /// Whether no two vertices weld, i.e. [`weld`] would return every vertex itself (each
-/// partition stops at its first vertex that welds with an earlier one).
-pub(super) fn all_distinct(positions: &[Vec3], normals: &[Vec3], uvs: UvReader<'_>) -> bool {
+/// partition stops at its first vertex that welds with an earlier one), computed as
+/// `cpu`'s copy.
+pub(super) fn all_distinct(
+    positions: &[Vec3],
+    normals: &[Vec3],
+    uvs: UvReader<'_>,
+    cpu: Cpu,
+) -> bool {
     let keys = Keys {
         positions,
         normals,
         uvs,
     };
-    let parts = partition(&keys);
+    let parts = partition(&keys, cpu);
     all_partitions(&parts, |table, vertices| {
-        weld_partition(&keys, &parts.hashes, vertices, table, |i, r| {
-            r == vertices[i]
-        })
+        partition_distinct(cpu, &keys, &parts.hashes, vertices, table)
     })
+}
+
+/// Whether no two of partition `vertices` weld (see [`weld_partition`]).
+#[inline(always)]
+fn distinct_in(keys: &Keys<'_>, hashes: &[u32], vertices: &[u32], table: &mut Vec<u32>) -> bool {
+    weld_partition(keys, hashes, vertices, table, |i, r| r == vertices[i])
+}
+
+for_cpu! {
+    /// [`distinct_in`] as `cpu`'s copy.
+    fn partition_distinct(
+        keys: &Keys<'_>,
+        hashes: &[u32],
+        vertices: &[u32],
+        table: &mut Vec<u32>,
+    ) -> bool = distinct_in;
 }
 
 #[cfg(test)]
@@ -236,8 +268,13 @@ mod tests {
             Vec2::new(-0.0, 0.0),
         ];
         assert_eq!(weld(&p, &n, UvReader::v_up(&uv)), [0, 0, 2, 3, 0]);
-        assert!(!all_distinct(&p, &n, UvReader::v_up(&uv)));
-        assert!(all_distinct(&p[2..4], &n[2..4], UvReader::v_up(&uv[2..4])));
+        assert!(!all_distinct(&p, &n, UvReader::v_up(&uv), Cpu::detected()));
+        assert!(all_distinct(
+            &p[2..4],
+            &n[2..4],
+            UvReader::v_up(&uv[2..4]),
+            Cpu::detected()
+        ));
     }
 
     /// Across many partitions, [`weld`] names each vertex's first equal vertex, as a plain
@@ -275,11 +312,14 @@ mod tests {
                 .collect();
             assert_eq!(weld(&p, &q, UvReader::v_up(&t)), expected, "{n} vertices");
             let distinct = expected.iter().enumerate().all(|(v, &e)| e == v as u32);
-            assert_eq!(
-                all_distinct(&p, &q, UvReader::v_up(&t)),
-                distinct,
-                "{n} vertices"
-            );
+            // Both copies of the test (the AVX2 one where the CPU has it).
+            for cpu in [Cpu::detected(), Cpu::baseline()] {
+                assert_eq!(
+                    all_distinct(&p, &q, UvReader::v_up(&t), cpu),
+                    distinct,
+                    "{n} vertices, {cpu:?}"
+                );
+            }
         }
     }
 }

@@ -1,0 +1,74 @@
+//! Hot loops compiled for the CPU they run on: on x86-64, a second copy with AVX2 (and
+//! the SSE4, AVX and three-operand encodings it implies) is chosen at run time where the
+//! CPU has it, instead of the SSE2 that the x86-64 baseline target allows.
+//!
+//! **The same bits on every path.** Only instruction selection changes: the enabled
+//! features include no FMA, so no multiply and add can fuse (Rust never contracts them
+//! without it either); `sqrt` and division are correctly rounded in SSE2 and AVX alike,
+//! and no approximate reciprocal is used. `cpu_paths_give_the_same_bits` (in the MikkTSpace
+//! module, which uses it) checks the output bits of both copies.
+//!
+//! The lane helpers (`[f32; 8]` loops) are where it pays: each operation over 8 lanes is
+//! one AVX instruction instead of two SSE2 ones, and selects are blends.
+
+/// Which copy of a hot loop runs: [`Cpu::detected`] (the best this CPU runs) or
+/// [`Cpu::baseline`] (the build's target features only). Only `detected` can choose AVX2,
+/// which is what makes [`for_cpu`]'s call of the AVX2 copy sound.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Cpu {
+    avx2: bool,
+}
+
+impl Cpu {
+    /// The best copy this CPU runs: AVX2 where it has it (detected once, then cached by
+    /// the standard library).
+    #[inline]
+    pub(crate) fn detected() -> Cpu {
+        #[cfg(target_arch = "x86_64")]
+        let avx2 = std::arch::is_x86_feature_detected!("avx2");
+        #[cfg(not(target_arch = "x86_64"))]
+        let avx2 = false;
+        Cpu { avx2 }
+    }
+
+    /// The build's target features only (for tests that compare the copies).
+    #[cfg(test)]
+    pub(crate) fn baseline() -> Cpu {
+        Cpu { avx2: false }
+    }
+
+    /// Whether this copy uses AVX2 (true only on a CPU that has it).
+    #[inline(always)]
+    pub(crate) fn uses_avx2(self) -> bool {
+        self.avx2
+    }
+}
+
+/// Defines `fn $name(cpu: Cpu, args…) -> R`, which runs `$body(args…)` as `cpu`'s copy:
+/// on x86-64 with AVX2, inside a function compiled with AVX2 (`$body` must be
+/// `#[inline(always)]`, with the hot functions it calls, or it runs as the baseline copy).
+macro_rules! for_cpu {
+    ($(#[$attr:meta])* fn $name:ident($($arg:ident: $ty:ty),* $(,)?) -> $ret:ty = $body:path;) => {
+        $(#[$attr])*
+        #[allow(clippy::too_many_arguments)]
+        fn $name(cpu: $crate::tangents::cpu::Cpu, $($arg: $ty),*) -> $ret {
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx2")]
+            #[allow(clippy::too_many_arguments)]
+            fn avx2($($arg: $ty),*) -> $ret {
+                $body($($arg),*)
+            }
+            #[cfg(target_arch = "x86_64")]
+            if cpu.uses_avx2() {
+                // SAFETY: `uses_avx2` is true only where `is_x86_feature_detected!("avx2")`
+                // said this CPU has AVX2 (`Cpu::detected`, the one constructor that sets
+                // it), which is the one precondition of calling an AVX2 function.
+                #[allow(unsafe_code)]
+                return unsafe { avx2($($arg),*) };
+            }
+            let _ = cpu;
+            $body($($arg),*)
+        }
+    };
+}
+pub(crate) use for_cpu;
