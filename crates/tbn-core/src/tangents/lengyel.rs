@@ -17,6 +17,7 @@
 use glam::{DVec3, Vec3, Vec4};
 
 use super::assemble::{Fallback, Splitter, cleaned, corner_frame, fill_missing, finish};
+use super::cpu::{Cpu, for_cpu};
 use super::face_derivatives::{FaceDerivatives, FaceLanes, solve, solve_chunk};
 use super::index_hash::IndexMap;
 use super::lanes;
@@ -30,39 +31,8 @@ pub(crate) fn generate(
 ) -> TangentFrames {
     let normals = input.normals;
     match precision {
-        Precision::F32 => {
-            let mut face_lanes = FaceLanes::default();
-            let batch_faces = |first, terms: &mut _, weights: &mut _, report: &mut _| {
-                terms_in_lanes(
-                    input,
-                    weighting,
-                    first,
-                    &mut face_lanes,
-                    terms,
-                    weights,
-                    report,
-                )
-            };
-            run::<Vec3>(input, weighting, batch_faces, |t_sums, b_sums, tag| {
-                // In place, eight vertices at a time: the bits of `slot_frame`, faster.
-                let batch = |sums: &[Vec4], base: usize| {
-                    let n = lanes::gather(normals, base);
-                    let st = lanes::gather_xyz(sums, base);
-                    let sb = lanes::gather(b_sums, base);
-                    let t = lanes::normalize_or_zero(&lanes::reject(&st, &n));
-                    let d = lanes::dot(&lanes::cross(&n, &t), &sb);
-                    (t, d.map(|d| if d < 0.0 { -1.0 } else { 1.0 }))
-                };
-                lanes::per_vertex(t_sums, batch, |v, t| {
-                    let slot = Slot {
-                        t: t.truncate(),
-                        b: b_sums[v],
-                    };
-                    (tag[v] != 0).then(|| slot_frame(&slot, normals[v]))?
-                })
-            })
-        }
-        Precision::F64 => run::<DVec3>(input, weighting, no_batch, |t_sums, b_sums, tag| {
+        Precision::F32 => generate_f32(Cpu::detected(), input, weighting),
+        Precision::F64 => run::<DVec3>(input, weighting, NoBatch, |t_sums, b_sums, tag| {
             let mut missing = false;
             let tangents = (0..t_sums.len())
                 .map(|v| {
@@ -82,14 +52,98 @@ pub(crate) fn generate(
     }
 }
 
-/// The `batch` of [`run`] that declines every chunk: the per-face loop alone.
-fn no_batch<V: Vector>(
-    _: usize,
-    _: &mut Vec<Term<V>>,
-    _: &mut Weights<V>,
-    _: &mut TangentReport,
-) -> bool {
-    false
+/// The f32 method (its hot loops vectorised in lanes), inlined into each copy of
+/// [`generate_f32`].
+#[inline(always)]
+fn f32_frames(input: &Prepared<'_>, weighting: FaceWeighting) -> TangentFrames {
+    let normals = input.normals;
+    let batch_faces = InLanes {
+        input,
+        weighting,
+        lanes: FaceLanes::default(),
+    };
+    run::<Vec3>(input, weighting, batch_faces, |t_sums, b_sums, tag| {
+        // In place, eight vertices at a time: the bits of `slot_frame`, faster.
+        let batch = |sums: &[Vec4], base: usize| {
+            let n = lanes::gather(normals, base);
+            let st = lanes::gather_xyz(sums, base);
+            let sb = lanes::gather(b_sums, base);
+            let t = lanes::normalize_or_zero(&lanes::reject(&st, &n));
+            let d = lanes::dot(&lanes::cross(&n, &t), &sb);
+            (t, d.map(|d| if d < 0.0 { -1.0 } else { 1.0 }))
+        };
+        lanes::per_vertex(t_sums, batch, |v, t| {
+            let slot = Slot {
+                t: t.truncate(),
+                b: b_sums[v],
+            };
+            (tag[v] != 0).then(|| slot_frame(&slot, normals[v]))?
+        })
+    })
+}
+
+for_cpu! {
+    /// [`f32_frames`] as `cpu`'s copy (the same bits on every copy).
+    fn generate_f32(input: &Prepared<'_>, weighting: FaceWeighting) -> TangentFrames = f32_frames;
+}
+
+/// What [`run`] gives each full chunk of finite triangles first: `terms(first, terms,
+/// weights, report)` computes the chunk's terms (as [`terms_in_lanes`]) or declines it
+/// (false), and the per-face loop takes it. A trait, not a closure, so that its method is
+/// inlined where [`run`] is (into the CPU's copy, see [`for_cpu`]).
+trait Batch<V: Vector> {
+    fn terms(
+        &mut self,
+        first: usize,
+        terms: &mut Vec<Term<V>>,
+        weights: &mut Weights<V>,
+        report: &mut TangentReport,
+    ) -> bool;
+}
+
+/// The [`Batch`] that declines every chunk: the per-face loop alone.
+struct NoBatch;
+
+impl<V: Vector> Batch<V> for NoBatch {
+    #[inline(always)]
+    fn terms(
+        &mut self,
+        _: usize,
+        _: &mut Vec<Term<V>>,
+        _: &mut Weights<V>,
+        _: &mut TangentReport,
+    ) -> bool {
+        false
+    }
+}
+
+/// The [`Batch`] of f32: [`terms_in_lanes`].
+struct InLanes<'a> {
+    input: &'a Prepared<'a>,
+    weighting: FaceWeighting,
+    lanes: FaceLanes,
+}
+
+impl Batch<Vec3> for InLanes<'_> {
+    #[inline(always)]
+    fn terms(
+        &mut self,
+        first: usize,
+        terms: &mut Vec<Term<Vec3>>,
+        weights: &mut Weights<Vec3>,
+        report: &mut TangentReport,
+    ) -> bool {
+        let (input, weighting) = (self.input, self.weighting);
+        terms_in_lanes(
+            input,
+            weighting,
+            first,
+            &mut self.lanes,
+            terms,
+            weights,
+            report,
+        )
+    }
 }
 
 /// Accumulated T and B for one (vertex, orientation).
@@ -172,6 +226,7 @@ type Weights<V> = [[<V as Vector>::S; 3]; lanes::LANES];
 /// [`lanes::LANES`] finite triangles from `first`, eight at a time: lane by lane the
 /// operations of [`run`]'s per-face loop in f32, in the same order and the same face order,
 /// so the same bits and the same report (see [`solve_chunk`]). Always takes the chunk.
+#[inline(always)]
 fn terms_in_lanes(
     input: &Prepared<'_>,
     weighting: FaceWeighting,
@@ -223,14 +278,15 @@ fn terms_in_lanes(
     true
 }
 
-/// The method, with `batch(first, terms, weights, report)` given each full chunk of
+/// The method, with `batch.terms(first, terms, weights, report)` given each full chunk of
 /// finite triangles first (see [`terms_in_lanes`]; where it returns false the per-face loop
 /// takes the chunk), and `per_vertex(t_sums, b_sums, tag)` turning every vertex's dense
 /// sums into its frame, cleaned, or NaN (and `true`) where there is none.
+#[inline(always)]
 fn run<V: Vector>(
     input: &Prepared<'_>,
     weighting: FaceWeighting,
-    mut batch: impl FnMut(usize, &mut Vec<Term<V>>, &mut Weights<V>, &mut TangentReport) -> bool,
+    mut batch: impl Batch<V>,
     per_vertex: impl FnOnce(V::Sums, &[V], &[u8]) -> (Vec<Vec4>, bool),
 ) -> TangentFrames {
     let n = input.positions.len();
@@ -253,7 +309,7 @@ fn run<V: Vector>(
         terms.clear();
         // A full chunk of finite triangles goes to `batch` (which may decline it).
         let full = start + lanes::LANES <= faces && input.all_finite;
-        if !(full && batch(start, &mut terms, &mut weights, &mut report)) {
+        if !(full && batch.terms(start, &mut terms, &mut weights, &mut report)) {
             for f in start..faces.min(start + lanes::LANES) {
                 if !input.all_finite && !input.triangle_is_finite(f) {
                     report.non_finite_triangles.push(f as u32);
@@ -354,9 +410,10 @@ fn run<V: Vector>(
 mod tests {
     use glam::Vec4;
 
+    use super::super::cpu::Cpu;
     use super::super::lanes::testing::{bits, for_each_awkward_input};
     use super::super::{FaceWeighting, Precision, TangentMethod};
-    use super::{Slot, cleaned, no_batch, run, slot_frame};
+    use super::{NoBatch, Slot, cleaned, generate_f32, run, slot_frame};
     use crate::mesh::UvConvention;
 
     /// The f32 frames, with the faces' terms and the vertices' frames computed eight at a
@@ -399,7 +456,7 @@ mod tests {
                         .collect();
                     (t, missing)
                 };
-                let scalar = run::<glam::Vec3>(input, weighting, no_batch, per_vertex);
+                let scalar = run::<glam::Vec3>(input, weighting, NoBatch, per_vertex);
                 let what = format!("{weighting:?} {convention:?} seed {seed}");
                 assert_eq!(bits(&batched), bits(&scalar), "{what}");
                 assert_eq!(batched.remapped, scalar.remapped, "{what}");
@@ -409,6 +466,33 @@ mod tests {
                     "{what}: no zero-UV-area face"
                 );
             });
+        }
+    }
+
+    /// The f32 method's copy compiled for this CPU (AVX2 where it has it) gives the
+    /// baseline copy's bits, split and report, for every weighting and UV convention, on
+    /// the inputs where every kind of lane occurs.
+    #[test]
+    fn cpu_copies_give_the_same_bits() {
+        if !Cpu::detected().uses_avx2() {
+            eprintln!("notice: this CPU has no AVX2; only the baseline copy ran");
+        }
+        for weighting in [
+            FaceWeighting::Uniform,
+            FaceWeighting::Area,
+            FaceWeighting::Angle,
+        ] {
+            for convention in [UvConvention::BottomLeft, UvConvention::TopLeft] {
+                let method = TangentMethod::Lengyel(weighting);
+                for_each_awkward_input(method, convention, |seed, input| {
+                    let fast = generate_f32(Cpu::detected(), input, weighting);
+                    let baseline = generate_f32(Cpu::baseline(), input, weighting);
+                    let what = format!("{weighting:?} {convention:?} seed {seed}");
+                    assert_eq!(bits(&fast), bits(&baseline), "{what}");
+                    assert_eq!(fast.remapped, baseline.remapped, "{what}");
+                    assert_eq!(fast.report, baseline.report, "{what}");
+                });
+            }
         }
     }
 }
