@@ -6,8 +6,9 @@
 //! features include no FMA, so no multiply and add can fuse (Rust never contracts them
 //! without it either); `sqrt` and division are correctly rounded in SSE2 and AVX alike,
 //! and no approximate reciprocal is used. Each user's tests compare the output bits of
-//! both copies: MikkTSpace's direct path (`cpu_paths_give_the_same_bits`), its weld test
-//! and Lengyel's f32 method (`cpu_copies_give_the_same_bits`).
+//! both copies: MikkTSpace's direct path (`cpu_paths_give_the_same_bits`), its weld test,
+//! Lengyel's f32 method (`cpu_copies_give_the_same_bits`) and every method's finiteness
+//! scan (`max_magnitude_bits_equals_a_plain_loop_on_both_copies`).
 //!
 //! The lane helpers (`[f32; 8]` loops) are where it pays: each operation over 8 lanes is
 //! one AVX instruction instead of two SSE2 ones, and selects are blends.

@@ -292,16 +292,40 @@ impl<'a> UvReader<'a> {
 /// floats the bits order as the values do, and infinities and NaNs have the largest bits
 /// of all, so the result is below `f32::INFINITY`'s bits exactly when every component is
 /// finite, and then it is the bits of the largest magnitude: one branch-free pass.
+#[inline(always)]
 fn max_magnitude_bits<const N: usize>(values: impl Iterator<Item = [f32; N]>) -> u32 {
     values.fold(0, |m, v| {
         v.iter().fold(m, |m, c| m.max(c.to_bits() & 0x7fff_ffff))
     })
 }
 
+/// [`max_magnitude_bits`] of 3-vectors.
+#[inline(always)]
+fn max_magnitude_bits_3(values: &[Vec3]) -> u32 {
+    max_magnitude_bits(values.iter().map(|v| v.to_array()))
+}
+
+/// [`max_magnitude_bits`] of 2-vectors.
+#[inline(always)]
+fn max_magnitude_bits_2(values: &[Vec2]) -> u32 {
+    max_magnitude_bits(values.iter().map(|v| v.to_array()))
+}
+
+cpu::for_cpu! {
+    /// [`max_magnitude_bits_3`] as `cpu`'s copy (AVX2 has an unsigned 32-bit max; SSE2
+    /// does not).
+    fn max_bits_3(values: &[Vec3]) -> u32 = max_magnitude_bits_3;
+}
+
+cpu::for_cpu! {
+    /// [`max_magnitude_bits_2`] as `cpu`'s copy.
+    fn max_bits_2(values: &[Vec2]) -> u32 = max_magnitude_bits_2;
+}
+
 /// The largest finite magnitude among the components of `positions`, and whether every
 /// component is finite.
 fn position_range(positions: &[Vec3]) -> (f32, bool) {
-    let bits = max_magnitude_bits(positions.iter().map(|p| p.to_array()));
+    let bits = max_bits_3(cpu::Cpu::detected(), positions);
     if bits < f32::INFINITY.to_bits() {
         return (f32::from_bits(bits), true);
     }
@@ -364,11 +388,10 @@ impl<'a> Prepared<'a> {
             (std::borrow::Cow::Borrowed(mesh.positions), 0)
         };
         let finite_bits = |bits: u32| bits < f32::INFINITY.to_bits();
+        let cpu = cpu::Cpu::detected();
         let all_finite = positions_finite
-            && finite_bits(max_magnitude_bits(
-                mesh.normals.iter().map(|n| n.to_array()),
-            ))
-            && finite_bits(max_magnitude_bits(uvs.iter().map(|uv| uv.to_array())));
+            && finite_bits(max_bits_3(cpu, mesh.normals))
+            && finite_bits(max_bits_2(cpu, &uvs));
         Prepared {
             positions,
             normals: mesh.normals,
@@ -568,6 +591,42 @@ mod tests {
     use super::*;
 
     use crate::mesh::UvConvention;
+
+    /// Both copies of the finiteness scan (AVX2 where the CPU has it) give the largest
+    /// magnitude's bits, as a plain loop does, over lengths that leave every remainder of
+    /// the vector loop, with NaNs, infinities, signed zeros and sub-normals placed at
+    /// random.
+    #[test]
+    fn max_magnitude_bits_equals_a_plain_loop_on_both_copies() {
+        let mut next = lanes::testing::xorshift(0x9e37_79b9_7f4a_7c15);
+        let mut value = || {
+            let r = next();
+            match r % 2000 {
+                0 => f32::NAN,
+                1 => f32::NEG_INFINITY,
+                2..40 => -0.0,
+                40..80 => f32::from_bits((r >> 40) as u32 & 0x007f_ffff),
+                _ => f32::from_bits((r >> 32) as u32 & 0xbfff_ffff) % 1e6,
+            }
+        };
+        let mut non_finite = 0;
+        for len in 0..300 {
+            let v3: Vec<Vec3> = (0..len)
+                .map(|_| Vec3::new(value(), value(), value()))
+                .collect();
+            let v2: Vec<Vec2> = (0..len).map(|_| Vec2::new(value(), value())).collect();
+            let plain = |c: &[f32]| c.iter().map(|c| c.to_bits() & 0x7fff_ffff).max();
+            let want3 = plain(&v3.iter().flat_map(|v| v.to_array()).collect::<Vec<_>>());
+            let want2 = plain(&v2.iter().flat_map(|v| v.to_array()).collect::<Vec<_>>());
+            for cpu in [cpu::Cpu::detected(), cpu::Cpu::baseline()] {
+                assert_eq!(max_bits_3(cpu, &v3), want3.unwrap_or(0), "{len} {cpu:?}");
+                assert_eq!(max_bits_2(cpu, &v2), want2.unwrap_or(0), "{len} {cpu:?}");
+            }
+            non_finite += usize::from(want3.unwrap_or(0) >= f32::INFINITY.to_bits());
+        }
+        // Both finite and non-finite inputs, of every length class.
+        assert!(non_finite > 50 && non_finite < 250, "{non_finite}");
+    }
 
     /// The branch-free reader gives `to_v_up`'s bits in both conventions: signed zeros,
     /// sub-normals, values on both sides of 1 and huge ones; u is never touched.
