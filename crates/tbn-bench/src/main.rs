@@ -187,11 +187,13 @@ fn run(quick: bool) -> Result<Results> {
     let mut rows = Vec::new();
     for mesh in &meshes {
         let tris = mesh.primitive.triangle_count();
-        // At least five timed rounds; 21 where they are cheap (a round of the small meshes
-        // takes about a second, and this 2-core VM's contention comes in spells of seconds
-        // to minutes: more rounds spread a row's calls over more of them), 9 in a quick run.
+        // Nine timed rounds on the large meshes (about 4 s a round at 1M triangles, 8 s at
+        // 4M); 21 where they are cheap (a round of the small meshes takes about a second).
+        // This 2-core VM's contention comes in spells of seconds to minutes, which can
+        // double every time: more rounds spread a row's calls over more of them (with five,
+        // two slow rounds in a row moved the medians). 9 in a quick run.
         let runs = match (tris >= 200_000, quick) {
-            (true, _) => 5,
+            (true, _) => 9,
             (false, true) => 9,
             (false, false) => 21,
         };

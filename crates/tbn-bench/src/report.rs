@@ -64,11 +64,12 @@ pub fn table(r: &Results) -> String {
     let _ = writeln!(s, "{BEGIN}");
     let _ = writeln!(
         s,
-        "Measured by `cargo xtask bench{}` on {} ({} cores), {}. Times are medians of ≥ 5 rounds after a warm-up; each round times one call of every row of the mesh in turn, starting one row later each round{}, and speed ratios are the median of the rounds' ratios.\n",
+        "Measured by `cargo xtask bench{}` on {} ({} cores), {}. Times are medians of ≥ {} rounds after a warm-up; each round times one call of every row of the mesh in turn, starting one row later each round{}, and speed ratios are the median of the rounds' ratios.\n",
         if r.quick { " --quick" } else { "" },
         r.machine.cpu,
         r.machine.cores,
         r.machine.date,
+        r.results.iter().map(|row| row.runs).min().unwrap_or(0),
         r.multi_thread_warm_up_ms.map_or(String::new(), |ms| format!(
             " (a row with more than one thread first spins its threads, untimed, for {ms:.0} ms: \
              a core left idle through the one-thread rows runs slowly for a while)"
