@@ -117,15 +117,8 @@ pub struct Row {
 }
 
 fn machine() -> Machine {
-    let cpu = std::fs::read_to_string("/proc/cpuinfo")
-        .ok()
-        .and_then(|s| {
-            s.lines()
-                .find(|l| l.starts_with("model name"))
-                .and_then(|l| l.split(':').nth(1))
-                .map(|m| m.trim().to_owned())
-        })
-        .unwrap_or_else(|| "unknown".into());
+    let cpuinfo = std::fs::read_to_string("/proc/cpuinfo").unwrap_or_default();
+    let cpu = cpu_description(&cpuinfo);
     let date = std::process::Command::new("date")
         .args(["-u", "+%Y-%m-%d"])
         .output()
@@ -138,6 +131,41 @@ fn machine() -> Machine {
         os: std::env::consts::OS.into(),
         date,
     }
+}
+
+/// The CPU as `/proc/cpuinfo` names it (its first processor), with its family and model
+/// and whether it has AVX2 and AVX-512: one model name covers CPUs of several
+/// generations (this VM's "AMD EPYC" has been a Zen 1 and a Zen 4), whose speeds and
+/// whose ratios between scalar and vector code differ, and the hot loops run an AVX2
+/// copy where the CPU has it. "unknown" where the file says nothing.
+fn cpu_description(cpuinfo: &str) -> String {
+    let field = |name: &str| {
+        cpuinfo
+            .lines()
+            .take_while(|l| !l.trim().is_empty())
+            .find(|l| l.split(':').next().is_some_and(|k| k.trim() == name))
+            .and_then(|l| l.split_once(':'))
+            .map(|(_, v)| v.trim().to_owned())
+    };
+    let Some(model_name) = field("model name") else {
+        return "unknown".into();
+    };
+    let mut parts = vec![model_name];
+    if let (Some(family), Some(model)) = (field("cpu family"), field("model")) {
+        parts.push(format!("family {family} model {model}"));
+    }
+    if let Some(flags) = field("flags") {
+        let has = |f: &str| flags.split_whitespace().any(|x| x == f);
+        parts.push(
+            match (has("avx2"), has("avx512f")) {
+                (true, true) => "AVX2 and AVX-512",
+                (true, false) => "AVX2, no AVX-512",
+                (false, _) => "no AVX2",
+            }
+            .into(),
+        );
+    }
+    parts.join(", ")
 }
 
 /// The benchmark's meshes, and the size of the main one.
@@ -463,5 +491,33 @@ fn main() -> Result<()> {
             );
             bail!("unknown command")
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::cpu_description;
+
+    /// The first processor's fields, read by name (not by prefix: "model" is also the
+    /// start of "model name"), and its vector extensions from its flags.
+    #[test]
+    fn cpu_description_names_family_model_and_vector_extensions() {
+        let zen1 = "processor\t: 0\nvendor_id\t: AuthenticAMD\ncpu family\t: 23\nmodel\t\t: 1\n\
+                    model name\t: AMD EPYC\nflags\t\t: fpu sse2 avx fma avx2 bmi2\n\n\
+                    processor\t: 1\ncpu family\t: 25\nmodel\t\t: 17\nmodel name\t: Other\n";
+        assert_eq!(
+            cpu_description(zen1),
+            "AMD EPYC, family 23 model 1, AVX2, no AVX-512"
+        );
+        let zen4 = "cpu family\t: 25\nmodel\t\t: 17\nmodel name\t: AMD EPYC\n\
+                    flags\t\t: sse2 avx2 avx512f avx512vl\n";
+        assert_eq!(
+            cpu_description(zen4),
+            "AMD EPYC, family 25 model 17, AVX2 and AVX-512"
+        );
+        // Flags are whole words: "avx512fake" is not "avx512f", "avx" is not "avx2".
+        let old = "model name\t: Old\nflags\t\t: sse2 avx avx512fake\n";
+        assert_eq!(cpu_description(old), "Old, no AVX2");
+        assert_eq!(cpu_description(""), "unknown");
     }
 }
