@@ -29,7 +29,7 @@ use super::super::index_hash::IndexMap;
 use super::super::radix_sort;
 use super::super::{Prepared, TangentFrames, TangentMethod, TangentReport, UvReader, basis};
 use super::evaluate::{
-    Geometry, LANES, Sink, TriangleLanes, Tris, corner_angle, st_terms, within_60,
+    Geometry, LANES, Sink, TriangleLanes, Tris, acos_l, corner_cos, st_terms, within_60,
 };
 use super::group_with_any;
 use super::groups::{self, FanScratch, GroupWithAny};
@@ -500,7 +500,7 @@ const SIMPLE: usize = LANES;
 /// frame is [`groups::fan`]'s for every corner, by the same operations in the same order:
 /// its triangles' step-2 data (all at once in lanes where the block does not keep them,
 /// [`Geometry::computed_lanes`]), each edge's unit vector (as `edge_units` computes it),
-/// each corner's angle ([`corner_angle`]), the projected derivatives ([`st_terms`]) and
+/// each corner's angle ([`corner_angle`]'s operations, the arc cosines in lanes), the projected derivatives ([`st_terms`]) and
 /// their angle-weighted sum in ascending corner order. `Ok(None)` for any other fan; an
 /// error where a triangle is group-with-any.
 #[inline(always)]
@@ -611,7 +611,9 @@ fn simple_fan(v: usize, slots: &[u32], geo: &Geometry<'_>) -> Result<Option<Vec4
     }
     let st = st_terms(n, &st.v[0], &st.v[1]);
     let (fs, ft) = (st.get(0, 0), st.get(1, 0));
-    let mut acc = Vec3::ZERO;
+    // Each member's cosine, where it passes the test; then all the corner angles at once
+    // in lanes (`corner_angle`'s operations).
+    let mut cos = [0.0f32; LANES];
     for m in 0..k {
         let (s, t) = (st.get(0, m), st.get(1, m));
         if m > 0 && !(dot(s, fs) > 0.5 && within_60(t, ft)) {
@@ -621,7 +623,14 @@ fn simple_fan(v: usize, slots: &[u32], geo: &Geometry<'_>) -> Result<Option<Vec4
             NONE => units[k],
             p => units[p as usize],
         };
-        acc += s * corner_angle(units[m], incoming);
+        cos[m] = corner_cos(units[m], incoming);
+    }
+    let angles = acos_l(&cos);
+    let mut acc = Vec3::ZERO;
+    // An index loop: the iterator form compiles to 3 % more instructions here.
+    #[allow(clippy::needless_range_loop)]
+    for m in 0..k {
+        acc += st.get(0, m) * angles[m];
     }
     let w = if orientation { 1.0 } else { -1.0 };
     Ok(Some(Vec4::from((normalize_or_keep(acc), w))))

@@ -527,7 +527,7 @@ fn normalize_l(v: &Lane3) -> Lane3 {
 
 /// [`super::fast_acos`] per lane (inlined, so the lanes vectorise).
 #[inline(always)]
-fn acos_l(x: &[f32; LANES]) -> [f32; LANES] {
+pub(super) fn acos_l(x: &[f32; LANES]) -> [f32; LANES] {
     let mut out = [0.0; LANES];
     for l in 0..LANES {
         out[l] = super::fast_acos(x[l]);
@@ -583,7 +583,13 @@ pub(super) fn edge_units(n: Vec3, p1: Vec3, xs: &[u32], positions: &[Vec3], out:
 /// next vertex first), as [`corner_angles`] computes it.
 #[inline]
 pub(super) fn corner_angle(e0: Vec3, e1: Vec3) -> f32 {
-    fast_acos(dot(e0, e1).clamp(-1.0, 1.0))
+    fast_acos(corner_cos(e0, e1))
+}
+
+/// The cosine [`corner_angle`] takes the arc cosine of.
+#[inline(always)]
+pub(super) fn corner_cos(e0: Vec3, e1: Vec3) -> f32 {
+    dot(e0, e1).clamp(-1.0, 1.0)
 }
 
 #[cfg(test)]
