@@ -135,9 +135,9 @@ fn machine() -> Machine {
 
 /// The CPU as `/proc/cpuinfo` names it (its first processor), with its family and model
 /// and whether it has AVX2 and AVX-512: one model name covers CPUs of several
-/// generations (this VM's "AMD EPYC" has been a Zen 1 and a Zen 4), whose speeds and
-/// whose ratios between scalar and vector code differ, and the hot loops run an AVX2
-/// copy where the CPU has it. "unknown" where the file says nothing.
+/// generations (this VM's "AMD EPYC" has been a Zen 1 and a CPU with AVX-512, a Zen 4 or
+/// later), whose speeds and whose ratios between scalar and vector code differ, and the
+/// hot loops run an AVX2 copy where the CPU has it. "unknown" where the file says nothing.
 fn cpu_description(cpuinfo: &str) -> String {
     let field = |name: &str| {
         cpuinfo
