@@ -143,8 +143,7 @@ fn cpu_description(cpuinfo: &str) -> String {
         cpuinfo
             .lines()
             .take_while(|l| !l.trim().is_empty())
-            .find(|l| l.split(':').next().is_some_and(|k| k.trim() == name))
-            .and_then(|l| l.split_once(':'))
+            .find_map(|l| l.split_once(':').filter(|(k, _)| k.trim() == name))
             .map(|(_, v)| v.trim().to_owned())
     };
     let Some(model_name) = field("model name") else {
