@@ -503,27 +503,59 @@ const SIMPLE: usize = LANES;
 /// each corner's angle ([`corner_angle`]'s operations, the arc cosines in lanes), the
 /// projected derivatives ([`st_terms`]) and their angle-weighted sum in ascending corner
 /// order. `Ok(None)` for any other fan; an error where a triangle is group-with-any.
+///
+/// One copy per fan size ([`simple_fan_of`]), so that none of its loops runs a number of
+/// times known only at run time: in meshes whose fans vary in size from one vertex to the
+/// next, each such loop's exit was a mispredicted branch.
 #[inline(always)]
 fn simple_fan(v: usize, slots: &[u32], geo: &Geometry<'_>) -> Result<Option<Vec4>, GroupWithAny> {
-    let k = slots.len();
-    if k > SIMPLE {
-        return Ok(None);
+    const _: () = assert!(SIMPLE == 8, "one arm per fan size up to SIMPLE");
+    match slots.len() {
+        1 => simple_fan_of::<1>(v, slots, geo),
+        2 => simple_fan_of::<2>(v, slots, geo),
+        3 => simple_fan_of::<3>(v, slots, geo),
+        4 => simple_fan_of::<4>(v, slots, geo),
+        5 => simple_fan_of::<5>(v, slots, geo),
+        6 => simple_fan_of::<6>(v, slots, geo),
+        7 => simple_fan_of::<7>(v, slots, geo),
+        8 => simple_fan_of::<8>(v, slots, geo),
+        _ => Ok(None),
     }
-    let mut out_x = [0u32; SIMPLE];
-    let mut in_x = [0u32; SIMPLE];
-    let mut gs = [0u32; SIMPLE];
+}
+
+/// The far ends of the outgoing and the incoming edge of corner `j` (0, 1 or 2) of the
+/// triangle with vertices `w`: edge j runs v → w[j + 1], edge j + 2 runs w[j + 2] → v.
+/// Looked up, not branched on: which corner of its triangle a fan's member is, is random.
+#[inline(always)]
+fn edge_ends(w: [u32; 3], j: u32) -> (u32, u32) {
+    const NEXT: [usize; 3] = [1, 2, 0];
+    const PREV: [usize; 3] = [2, 0, 1];
+    let j = j as usize;
+    (w[NEXT[j]], w[PREV[j]])
+}
+
+/// [`simple_fan`] for a fan of exactly `K` corners (`K` ≤ [`SIMPLE`]): the same steps, each
+/// loop over the members run `K` times, and the tests that depend on the fan's shape
+/// (which member pairs with which, whether the fan is closed) computed as selects and
+/// bit masks instead of branches.
+#[inline(always)]
+fn simple_fan_of<const K: usize>(
+    v: usize,
+    slots: &[u32],
+    geo: &Geometry<'_>,
+) -> Result<Option<Vec4>, GroupWithAny> {
+    let Ok(slots) = <&[u32; K]>::try_from(slots) else {
+        return Ok(None);
+    };
+    let mut out_x = [0u32; K];
+    let mut in_x = [0u32; K];
+    let mut gs = [0u32; K];
     let mut tris = TriangleLanes::default();
     // Where the block keeps no triangles (meshes without locality), none is looked up.
     let mut all_kept = geo.keeps_any();
     for (m, &slot) in slots.iter().enumerate() {
         let g = slot / 3;
-        let w = geo.tri_w[g as usize];
-        // Edge i runs v → w[i + 1]; edge i + 2 runs w[i + 2] → v.
-        (out_x[m], in_x[m]) = match slot - 3 * g {
-            0 => (w[1], w[2]),
-            1 => (w[2], w[0]),
-            _ => (w[0], w[1]),
-        };
+        (out_x[m], in_x[m]) = edge_ends(geo.tri_w[g as usize], slot - 3 * g);
         gs[m] = g;
         if all_kept {
             match geo.kept(g as usize) {
@@ -536,45 +568,58 @@ fn simple_fan(v: usize, slots: &[u32], geo: &Geometry<'_>) -> Result<Option<Vec4
     // each one's `triangle`); then the first member that is group-with-any or of another
     // orientation than the first decides.
     if !all_kept {
-        tris = geo.computed_lanes(&gs[..k]);
+        tris = geo.computed_lanes(&gs);
     }
     let orientation = tris.orientation_preserving[0];
-    for m in 0..k {
-        if tris.group_with_any[m] {
-            return Err(GroupWithAny);
-        }
-        if tris.orientation_preserving[m] != orientation {
-            return Ok(None);
-        }
+    let (mut any, mut other) = (0u32, 0u32);
+    for m in 0..K {
+        any |= (tris.group_with_any[m] as u32) << m;
+        other |= ((tris.orientation_preserving[m] != orientation) as u32) << m;
+    }
+    let decides = any | other;
+    if decides != 0 {
+        return if any & (1 << decides.trailing_zeros()) != 0 {
+            Err(GroupWithAny)
+        } else {
+            Ok(None)
+        };
     }
     let st = &tris.st;
     // pred[m]: the member whose outgoing edge is m's incoming edge (NONE: a boundary).
-    let mut pred = [NONE; SIMPLE];
-    for a in 0..k {
-        for b in a + 1..k {
-            if out_x[a] == out_x[b] || in_x[a] == in_x[b] {
-                return Ok(None);
-            }
-            if out_x[b] == in_x[a] {
-                pred[a] = b as u32;
-            }
-            if out_x[a] == in_x[b] {
-                pred[b] = a as u32;
-            }
+    // Every pair is tested (its results kept by selects), and a repeated end point
+    // declines the fan after the loop: the same pred as stopping at the first.
+    let mut pred = [NONE; K];
+    let mut repeated = false;
+    for a in 0..K {
+        for b in a + 1..K {
+            repeated |= (out_x[a] == out_x[b]) | (in_x[a] == in_x[b]);
+            pred[a] = if out_x[b] == in_x[a] {
+                b as u32
+            } else {
+                pred[a]
+            };
+            pred[b] = if out_x[a] == in_x[b] {
+                a as u32
+            } else {
+                pred[b]
+            };
         }
     }
-    let live = (1u32 << k) - 1;
+    if repeated {
+        return Ok(None);
+    }
+    let live = (1u32 << K) - 1;
     let (mut has_pred, mut is_pred) = (0u32, 0u32);
-    for (m, &p) in pred[..k].iter().enumerate() {
-        if p != NONE {
-            has_pred |= 1 << m;
-            is_pred |= 1 << p;
-        }
+    for (m, &p) in pred.iter().enumerate() {
+        let some = p != NONE;
+        has_pred |= (some as u32) << m;
+        is_pred |= (some as u32) << (p & 31);
     }
     // pred is one-to-one, so the members form chains and cycles. Connected: one cycle
     // through every member (closed), or one chain, whose first member has no pred and
     // whose last is nobody's pred (open); walking pred back from the last member (or
-    // around from member 0) reaches all k.
+    // around from member 0) reaches all K, in K − 1 steps at most (the walk stays put
+    // at a chain's first member, and where it would come round again).
     // (A second chain leaves the walk short: no separate test for a second start.)
     let starts = live & !has_pred;
     let closed = starts == 0;
@@ -588,25 +633,29 @@ fn simple_fan(v: usize, slots: &[u32], geo: &Geometry<'_>) -> Result<Option<Vec4
     } else {
         (live & !is_pred).trailing_zeros() as usize
     };
-    let (mut at, mut reached) = (from, 1);
-    while pred[at] != NONE && pred[at] as usize != from && reached <= k {
-        at = pred[at] as usize;
-        reached += 1;
+    let (mut at, mut reached) = (from, 1u32 << from);
+    for _ in 1..K {
+        let p = pred[at];
+        at = if p == NONE || p as usize == from {
+            at
+        } else {
+            p as usize
+        };
+        reached |= 1 << at;
     }
-    if reached != k {
+    if reached != live {
         return Ok(None);
     }
     // Each edge once: every member's outgoing edge, and the first member's incoming edge
-    // when the fan is open.
+    // (used only when the fan is open; computed either way, rather than branched on).
     let mut xs = [0u32; SIMPLE + 1];
-    xs[..k].copy_from_slice(&out_x[..k]);
-    let edges = if closed { k } else { k + 1 };
-    xs[k] = in_x[first];
+    xs[..K].copy_from_slice(&out_x);
+    xs[K] = in_x[first];
     let mut units = [Vec3::ZERO; SIMPLE + 1];
     let (n, p1) = (geo.normals[v], geo.positions[v]);
     // One edge at a time: a fan has too few to fill the lanes of `edge_units`, whose
     // operations these are (`lanes_equal_the_scalar_operations`), so the same bits.
-    for (unit, &x) in units[..edges].iter_mut().zip(&xs[..edges]) {
+    for (unit, &x) in units[..=K].iter_mut().zip(&xs[..=K]) {
         *unit = normalize_or_keep(project(geo.positions[x as usize] - p1, n));
     }
     let st = st_terms(n, &st.v[0], &st.v[1]);
@@ -614,22 +663,23 @@ fn simple_fan(v: usize, slots: &[u32], geo: &Geometry<'_>) -> Result<Option<Vec4
     // Each member's cosine, where it passes the test; then all the corner angles at once
     // in lanes (`corner_angle`'s operations).
     let mut cos = [0.0f32; LANES];
-    for m in 0..k {
+    let mut within = true;
+    for m in 0..K {
         let (s, t) = (st.get(0, m), st.get(1, m));
-        if m > 0 && !(dot(s, fs) > 0.5 && within_60(t, ft)) {
-            return Ok(None);
+        if m > 0 {
+            within &= dot(s, fs) > 0.5 && within_60(t, ft);
         }
-        let incoming = match pred[m] {
-            NONE => units[k],
-            p => units[p as usize],
-        };
-        cos[m] = corner_cos(units[m], incoming);
+        let incoming = if pred[m] == NONE { K } else { pred[m] as usize };
+        cos[m] = corner_cos(units[m], units[incoming]);
+    }
+    if !within {
+        return Ok(None);
     }
     let angles = acos_l(&cos);
     let mut acc = Vec3::ZERO;
     // An index loop: the iterator form compiles to 3 % more instructions here.
     #[allow(clippy::needless_range_loop)]
-    for m in 0..k {
+    for m in 0..K {
         acc += st.get(0, m) * angles[m];
     }
     let w = if orientation { 1.0 } else { -1.0 };
@@ -1107,14 +1157,28 @@ mod tests {
                 .collect();
             simple_fan(0, &slots, &geo).expect("no group-with-any triangle")
         };
-        assert!(fan(&[(6, true)]).is_some(), "closed");
-        assert!(fan(&[(5, false)]).is_some(), "open");
-        assert!(fan(&[(3, true), (3, true)]).is_none(), "two cycles");
-        assert!(fan(&[(2, false), (2, false)]).is_none(), "two chains");
-        assert!(
-            fan(&[(3, false), (3, true)]).is_none(),
-            "a chain and a cycle"
-        );
+        // Every size has its own copy of the code: each is tested.
+        for k in 1..=super::SIMPLE as u32 {
+            assert!(fan(&[(k, false)]).is_some(), "open, {k} corners");
+            if k >= 3 {
+                assert!(fan(&[(k, true)]).is_some(), "closed, {k} corners");
+            }
+            if k >= 2 {
+                let (a, b) = (k / 2, k - k / 2);
+                assert!(fan(&[(a, false), (b, false)]).is_none(), "two chains, {k}");
+            }
+            if k >= 6 {
+                let (a, b) = (3, k - 3);
+                assert!(fan(&[(a, true), (b, true)]).is_none(), "two cycles, {k}");
+            }
+            if k >= 4 {
+                let (a, b) = (3, k - 3);
+                assert!(fan(&[(b, false), (a, true)]).is_none(), "chain, cycle, {k}");
+                assert!(fan(&[(a, true), (b, false)]).is_none(), "cycle, chain, {k}");
+            }
+        }
+        let beyond = super::SIMPLE as u32 + 1;
+        assert!(fan(&[(beyond, true)]).is_none(), "more corners than lanes");
     }
 
     /// Meshes that are not clean (welding vertices, a NaN) take the general path; one with
