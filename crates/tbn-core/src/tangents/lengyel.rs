@@ -278,6 +278,16 @@ fn terms_in_lanes(
     true
 }
 
+/// Adds `t` and `b` to the other side's sums of vertex `v` (starting them at `zero`):
+/// out of line, as few vertices have two sides.
+#[cold]
+#[inline(never)]
+fn add_other<V: Vector>(other: &mut IndexMap<[Slot<V>; 2]>, v: usize, zero: Slot<V>, t: V, b: V) {
+    let slot = &mut other.entry(v as u32).or_insert([zero; 2])[1];
+    slot.t += t;
+    slot.b += b;
+}
+
 /// The method, with `batch.terms(first, terms, weights, report)` given each full chunk of
 /// finite triangles first (see [`terms_in_lanes`]; where it returns false the per-face loop
 /// takes the chunk), and `per_vertex(t_sums, b_sums, tag)` turning every vertex's dense
@@ -339,19 +349,21 @@ fn run<V: Vector>(
             V::S::acos_clamped_all(&mut weights.as_flattened_mut()[..3 * terms.len()]);
         }
         for (term, w) in terms.iter().zip(&weights) {
-            for (&v, &w) in term.i.iter().zip(w) {
+            // Three corners, unrolled (the rare other side's sums are out of line).
+            for k in 0..3 {
+                let (v, w) = (term.i[k], w[k]);
                 let s = term.s;
-                if tag[v] == 0 {
-                    tag[v] = s;
-                }
-                if tag[v] & 3 == s {
+                // The first face to reach a vertex gives it its side: a select and a store,
+                // not a branch, as which face comes first is random in meshes whose
+                // triangles are not in the vertices' order.
+                let side = if tag[v] == 0 { s } else { tag[v] };
+                tag[v] = side;
+                if side & 3 == s {
                     t_sums.add(v, term.t * w);
                     b_sums[v] += term.b * w;
                 } else {
                     tag[v] |= OTHER;
-                    let slot = &mut other.entry(v as u32).or_insert([zero; 2])[1];
-                    slot.t += term.t * w;
-                    slot.b += term.b * w;
+                    add_other(&mut other, v, zero, term.t * w, term.b * w);
                 }
             }
         }
