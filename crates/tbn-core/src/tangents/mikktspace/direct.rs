@@ -34,7 +34,7 @@ use super::evaluate::{
 use super::group_with_any;
 use super::groups::{self, FanScratch, GroupWithAny};
 use super::weld;
-use super::{NONE, Triangle, dot, normalize_or_keep, project};
+use super::{NONE, Triangle, dot, edge_ends, normalize_or_keep, project};
 
 /// Vertices per block of the parallel fan pass.
 const BLOCK: usize = 4096;
@@ -523,17 +523,6 @@ fn simple_fan(v: usize, slots: &[u32], geo: &Geometry<'_>) -> Result<Option<Vec4
     }
 }
 
-/// The far ends of the outgoing and the incoming edge of corner `j` (0, 1 or 2) of the
-/// triangle with vertices `w`: edge j runs v → w[j + 1], edge j + 2 runs w[j + 2] → v.
-/// Looked up, not branched on: which corner of its triangle a fan's member is, is random.
-#[inline(always)]
-fn edge_ends(w: [u32; 3], j: u32) -> (u32, u32) {
-    const NEXT: [usize; 3] = [1, 2, 0];
-    const PREV: [usize; 3] = [2, 0, 1];
-    let j = j as usize;
-    (w[NEXT[j]], w[PREV[j]])
-}
-
 /// [`simple_fan`] for a fan of exactly `K` corners (`K` ≤ [`SIMPLE`]): the same steps, each
 /// loop over the members run `K` times, and the tests that depend on the fan's shape
 /// (which member pairs with which, whether the fan is closed) computed as selects and
@@ -555,7 +544,7 @@ fn simple_fan_of<const K: usize>(
     let mut all_kept = geo.keeps_any();
     for (m, &slot) in slots.iter().enumerate() {
         let g = slot / 3;
-        (out_x[m], in_x[m]) = edge_ends(geo.tri_w[g as usize], slot - 3 * g);
+        (out_x[m], in_x[m]) = edge_ends(geo.tri_w[g as usize], (slot - 3 * g) as usize);
         gs[m] = g;
         if all_kept {
             match geo.kept(g as usize) {

@@ -5,7 +5,7 @@ use std::sync::atomic::{AtomicU32, Ordering};
 
 use glam::{Vec2, Vec3, Vec4};
 
-use super::{Triangle, dot, fast_acos, normalize_or_keep, not_zero, triangle_info};
+use super::{Triangle, dot, edge_ends, fast_acos, normalize_or_keep, not_zero, triangle_info};
 use crate::tangents::UvReader;
 
 /// What steps 4 and 5 read: the healthy triangles' welded vertices (`tri_w[g]` for good
@@ -314,9 +314,9 @@ pub(super) fn evaluate_group(
             input.set(2, l, tri.s);
             input.set(3, l, tri.t);
             if angles.is_none() {
-                let w3 = geo.tri_w[g];
-                input.set(0, l, geo.positions[w3[(i + 1) % 3] as usize] - p1);
-                input.set(1, l, geo.positions[w3[(i + 2) % 3] as usize] - p1);
+                let (next, prev) = edge_ends(geo.tri_w[g], i);
+                input.set(0, l, geo.positions[next as usize] - p1);
+                input.set(1, l, geo.positions[prev as usize] - p1);
             }
         }
         let mut terms = Terms {

@@ -7,7 +7,7 @@ use std::sync::atomic::{AtomicU32, Ordering};
 use glam::{Vec3, Vec4};
 
 use super::evaluate::{Geometry, Member, Sink, Tris, corner_angle, edge_units, evaluate_group};
-use super::{NONE, Triangle};
+use super::{NONE, PREV, Triangle, edge_ends};
 
 /// Step 3 over all edges: each corner slot's neighbour triangle across its edge (edge k
 /// of triangle g runs corner k → k + 1), paired greedily in triangle order as the
@@ -21,14 +21,13 @@ fn pair_edges(start: &[u32], corner_of: &[u32], tri_w: &[[u32; 3]]) -> Vec<u32> 
         edges.clear();
         for &c in &corner_of[start[v] as usize..start[v + 1] as usize] {
             let (g, k) = ((c / 3) as usize, (c % 3) as usize);
-            // Edge k runs corner k → k+1; edge k+2 runs corner k+2 → k.
-            let next = tri_w[g][(k + 1) % 3];
+            // Edge k runs corner k → NEXT[k]; edge PREV[k] runs corner PREV[k] → k.
+            let (next, prev) = edge_ends(tri_w[g], k);
             if next > v as u32 {
                 edges.push((next, (3 * g + k) as u32, true));
             }
-            let prev = tri_w[g][(k + 2) % 3];
             if prev > v as u32 {
-                edges.push((prev, (3 * g + (k + 2) % 3) as u32, false));
+                edges.push((prev, (3 * g + PREV[k]) as u32, false));
             }
         }
         // The reference orders edges by (min, max, triangle); slots of one triangle never
@@ -87,7 +86,7 @@ fn flood(neighbour: &[u32], tri_w: &[[u32; 3]], tris: &mut [Triangle]) -> (Group
             member_of[3 * g + k] = groups.members.len() as u32;
             groups.members.push((3 * g + k) as u32);
             stack.clear();
-            for e in [(k + 2) % 3, k] {
+            for e in [PREV[k], k] {
                 if neighbour[3 * g + e] != NONE {
                     stack.push(neighbour[3 * g + e]);
                 }
@@ -109,9 +108,9 @@ fn flood(neighbour: &[u32], tri_w: &[[u32; 3]], tris: &mut [Triangle]) -> (Group
                 }
                 member_of[3 * t + i] = groups.members.len() as u32;
                 groups.members.push((3 * t + i) as u32);
-                // Pushed in reverse so the edge (i+2) side is explored first, as in the
+                // Pushed in reverse so the edge PREV[i] side is explored first, as in the
                 // reference's recursion (the set reached does not depend on it).
-                for e in [i, (i + 2) % 3] {
+                for e in [i, PREV[i]] {
                     if neighbour[3 * t + e] != NONE {
                         stack.push(neighbour[3 * t + e]);
                     }
@@ -425,15 +424,10 @@ pub(super) fn pair_fan(
     edges.clear();
     for (m, &slot) in slots.iter().enumerate() {
         let (g, i) = ((slot / 3) as usize, (slot % 3) as usize);
-        let w = tri_w[g];
-        // Edge i runs v → w[i+1]; edge i+2 runs w[i+2] → v.
-        edges.push((w[(i + 1) % 3], (3 * g + i) as u32, true, m as u32));
-        edges.push((
-            w[(i + 2) % 3],
-            (3 * g + (i + 2) % 3) as u32,
-            false,
-            m as u32,
-        ));
+        // Edge i runs v → w[NEXT[i]]; edge PREV[i] runs w[PREV[i]] → v.
+        let (next, prev) = edge_ends(tri_w[g], i);
+        edges.push((next, (3 * g + i) as u32, true, m as u32));
+        edges.push((prev, (3 * g + PREV[i]) as u32, false, m as u32));
     }
     // The reference's order within an edge key is by triangle, i.e. by slot.
     edges.sort_unstable_by_key(|e| (e.0, e.1));
@@ -524,9 +518,7 @@ fn small_fan(
     let mut tris = [Triangle::default(); SMALL_FAN];
     for (m, &slot) in slots.iter().enumerate() {
         let (g, i) = ((slot / 3) as usize, (slot % 3) as usize);
-        let w = geo.tri_w[g];
-        out_x[m] = w[(i + 1) % 3];
-        in_x[m] = w[(i + 2) % 3];
+        (out_x[m], in_x[m]) = edge_ends(geo.tri_w[g], i);
         tris[m] = geo.triangle(g);
         if tris[m].group_with_any {
             return Err(GroupWithAny);

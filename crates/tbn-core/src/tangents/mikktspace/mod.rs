@@ -69,6 +69,20 @@ use super::{Prepared, TangentFrames, TangentMethod, TangentReport, UvReader};
 
 pub(super) const NONE: u32 = u32::MAX;
 
+/// The corner after corner `i` (0, 1 or 2) of a triangle, in its winding order: edge `i`
+/// runs from corner `i` to corner `NEXT[i]`.
+pub(super) const NEXT: [usize; 3] = [1, 2, 0];
+/// The corner before corner `i` of a triangle: edge `PREV[i]` runs from it into corner `i`.
+pub(super) const PREV: [usize; 3] = [2, 0, 1];
+
+/// The far ends of the outgoing and the incoming edge of corner `i` (0, 1 or 2) of the
+/// triangle with vertices `w`: `(w[NEXT[i]], w[PREV[i]])`. Looked up, not branched on:
+/// which corner of its triangle a fan's member is, is random.
+#[inline(always)]
+pub(super) fn edge_ends(w: [u32; 3], i: usize) -> (u32, u32) {
+    (w[NEXT[i]], w[PREV[i]])
+}
+
 /// The reference's `NotZero`: |x| > FLT_MIN.
 #[inline]
 pub(super) fn not_zero(x: f32) -> bool {
