@@ -443,7 +443,7 @@ mod tests {
     use glam::{Vec2, Vec3};
 
     use super::super::Prepared;
-    use super::{groups, solve_with};
+    use super::{NEXT, PREV, edge_ends, groups, solve_with};
     use crate::mesh::{MeshView, UvConvention};
     use crate::tangents::TangentMethod;
 
@@ -484,6 +484,21 @@ mod tests {
         }
         let normals = vec![Vec3::Z; p.len()];
         (p, normals, uv, idx)
+    }
+
+    /// The corner rotation, by hand: in the triangle (10, 20, 30), corner 0's edges run
+    /// 10 → 20 and 30 → 10, corner 1's 20 → 30 and 10 → 20, corner 2's 30 → 10 and
+    /// 20 → 30; and NEXT and PREV undo each other.
+    #[test]
+    fn edge_ends_follow_the_winding() {
+        let w = [10, 20, 30];
+        assert_eq!(edge_ends(w, 0), (20, 30));
+        assert_eq!(edge_ends(w, 1), (30, 10));
+        assert_eq!(edge_ends(w, 2), (10, 20));
+        for i in 0..3 {
+            assert_eq!((PREV[NEXT[i]], NEXT[PREV[i]]), (i, i));
+            assert_ne!(NEXT[i], i);
+        }
     }
 
     /// The sort-free pairing of small fans and the sorting one give the same bits, on fans
