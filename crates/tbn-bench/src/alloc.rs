@@ -63,6 +63,25 @@ pub fn peak_extra<T>(f: impl FnOnce() -> T) -> (T, usize) {
     (r, PEAK.load(Ordering::Relaxed).saturating_sub(base))
 }
 
+/// The minor page faults of this process so far (all its threads), from `/proc/self/stat`;
+/// `None` where there is no such file (not Linux). A minor fault is the kernel mapping a
+/// page on its first touch, a fresh page zeroed: what a call pays for memory the
+/// allocator had to get from the system rather than reuse. Two generators timed on
+/// different terms here (one reusing its pages from call to call, the other faulting on
+/// every call) are not compared fairly, so the bench reports them per call.
+pub fn minor_faults() -> Option<u64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    parse_minor_faults(&stat)
+}
+
+/// `minflt`, field 10 of a `/proc/PID/stat` line (proc(5)). The second field, the command
+/// name in parentheses, may hold spaces and parentheses itself, so the fields are counted
+/// from the last `)`: the third field, the state, follows it.
+fn parse_minor_faults(stat: &str) -> Option<u64> {
+    let (_, after_name) = stat.rsplit_once(')')?;
+    after_name.split_whitespace().nth(10 - 3)?.parse().ok()
+}
+
 /// Test support: the counters are process-wide, so every test of this binary runs one at a
 /// time. A test allocating or freeing beside a measured call moves that call's peak: CI once
 /// saw the seed's peak read 0 because another test freed its mesh during the measurement.
@@ -76,5 +95,50 @@ pub mod testing {
     /// it poisons nothing the next one needs, so poisoning is ignored.
     pub fn one_at_a_time() -> MutexGuard<'static, ()> {
         ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{minor_faults, parse_minor_faults};
+
+    /// Field 10 is read after the last `)`, whatever the command name holds.
+    #[test]
+    fn minflt_is_field_ten() {
+        let line = "4242 (a b) c)) S 1 4242 4242 0 -1 4194560 1234 0 7 0 15 3 0 0 20 0 1 0";
+        assert_eq!(parse_minor_faults(line), Some(1234));
+        assert_eq!(parse_minor_faults("4242 (x) S 1 2"), None);
+        assert_eq!(parse_minor_faults("no name here"), None);
+    }
+
+    /// Touching 64 MiB of fresh memory, one byte a page, faults on about every page.
+    #[test]
+    #[cfg(target_os = "linux")]
+    fn fresh_pages_fault_once_each() {
+        let _serial = super::testing::one_at_a_time();
+        const BYTES: usize = 64 << 20;
+        let before = minor_faults().expect("Linux has /proc/self/stat");
+        // Zeroed, so it comes straight from the kernel (mmap) untouched.
+        let mut fresh = vec![0u8; BYTES];
+        for page in fresh.chunks_mut(4096) {
+            page[0] = 1;
+        }
+        std::hint::black_box(&fresh);
+        let faults = minor_faults().expect("readable") - before;
+        // Transparent huge pages can map 2 MiB at a fault: at least one fault per 2 MiB.
+        assert!(
+            faults >= (BYTES >> 21) as u64 && faults <= (BYTES / 4096 + 1000) as u64,
+            "{faults} faults for {} pages",
+            BYTES / 4096
+        );
+        let again = minor_faults().expect("readable");
+        for page in fresh.chunks_mut(4096) {
+            page[0] = 2;
+        }
+        std::hint::black_box(&fresh);
+        assert!(
+            minor_faults().expect("readable") - again < 100,
+            "touched pages fault again"
+        );
     }
 }

@@ -198,6 +198,7 @@ pub fn generate(mesh: &BenchMesh, v: Variant) -> Result<Output> {
 }
 
 /// How one variant ran.
+#[derive(Debug)]
 pub struct Timing {
     /// Runs timed after the warm-up.
     pub runs: usize,
@@ -208,6 +209,42 @@ pub struct Timing {
     pub round_ms: Vec<f64>,
     /// Peak extra bytes of the warm-up call.
     pub peak: usize,
+    /// Minor page faults per timed call, on average (see [`alloc::minor_faults`]); `None`
+    /// where they cannot be counted.
+    pub faults_per_call: Option<f64>,
+}
+
+/// Counts the minor page faults of timed calls (each one's, not the time between them).
+#[derive(Default)]
+struct Faults {
+    total: u64,
+    calls: usize,
+    countable: bool,
+}
+
+impl Faults {
+    fn new() -> Faults {
+        Faults {
+            countable: alloc::minor_faults().is_some(),
+            ..Faults::default()
+        }
+    }
+
+    /// `f()`, its faults counted.
+    fn count<T>(&mut self, f: impl FnOnce() -> T) -> T {
+        let before = alloc::minor_faults();
+        let r = f();
+        match (before, alloc::minor_faults()) {
+            (Some(b), Some(a)) => self.total += a.saturating_sub(b),
+            _ => self.countable = false,
+        }
+        self.calls += 1;
+        r
+    }
+
+    fn per_call(&self) -> Option<f64> {
+        (self.countable && self.calls > 0).then(|| self.total as f64 / self.calls as f64)
+    }
 }
 
 fn pool(threads: usize) -> Result<rayon::ThreadPool> {
@@ -246,17 +283,22 @@ pub fn measure(mesh: &BenchMesh, v: Variant, runs: usize) -> Result<(Timing, Out
         let (out, peak) = alloc::peak_extra(|| generate(mesh, v));
         let mut out = out?;
         let mut times = Vec::with_capacity(runs);
+        let mut faults = Faults::new();
         for _ in 0..runs {
             drop(out);
-            let t = Instant::now();
-            out = generate(mesh, v)?;
-            times.push(t.elapsed().as_secs_f64() * 1e3);
+            out = faults.count(|| -> Result<_> {
+                let t = Instant::now();
+                let out = generate(mesh, v)?;
+                times.push(t.elapsed().as_secs_f64() * 1e3);
+                Ok(out)
+            })?;
         }
         let timing = Timing {
             runs,
             median_ms: median(&times),
             round_ms: times,
             peak,
+            faults_per_call: faults.per_call(),
         };
         Ok((timing, out))
     })
@@ -295,6 +337,7 @@ pub fn measure_interleaved(
         peaks.push(peak);
     }
     let mut times = vec![Vec::with_capacity(runs); variants.len()];
+    let mut faults: Vec<Faults> = variants.iter().map(|_| Faults::new()).collect();
     for round in 0..runs {
         let n = variants.len();
         for k in (0..n).map(|i| (round + i) % n) {
@@ -302,12 +345,14 @@ pub fn measure_interleaved(
             if v.threads > 1 {
                 warm_up(pool);
             }
-            let ms = pool.install(|| -> Result<f64> {
-                let t = Instant::now();
-                let out = generate(mesh, v)?;
-                let ms = t.elapsed().as_secs_f64() * 1e3;
-                drop(out);
-                Ok(ms)
+            let ms = faults[k].count(|| {
+                pool.install(|| -> Result<f64> {
+                    let t = Instant::now();
+                    let out = generate(mesh, v)?;
+                    let ms = t.elapsed().as_secs_f64() * 1e3;
+                    drop(out);
+                    Ok(ms)
+                })
             })?;
             times[k].push(ms);
         }
@@ -315,11 +360,13 @@ pub fn measure_interleaved(
     Ok(times
         .iter_mut()
         .zip(peaks)
-        .map(|(t, peak)| Timing {
+        .zip(&faults)
+        .map(|((t, peak), faults)| Timing {
             runs,
             median_ms: median(t),
             round_ms: std::mem::take(t),
             peak,
+            faults_per_call: faults.per_call(),
         })
         .collect())
 }
@@ -334,6 +381,8 @@ mod tests {
     /// The warm-up spins every thread of the pool, for at least the warm-up.
     #[test]
     fn warm_up_spins_every_thread() {
+        // Its threads' stacks fault pages, which the fault-counting tests must not see.
+        let _serial = crate::alloc::testing::one_at_a_time();
         let pool = super::pool(2).expect("pool");
         let start = std::time::Instant::now();
         assert_eq!(super::warm_up(&pool), [0, 1]);
@@ -383,5 +432,31 @@ mod tests {
             "{}",
             timings[0].peak
         );
+        #[cfg(target_os = "linux")]
+        for t in &timings {
+            assert!(t.faults_per_call.is_some_and(|f| f >= 0.0), "{t:?}");
+        }
+    }
+
+    /// Each counted call's faults are its own: a call touching 16 MiB of fresh memory
+    /// faults at least once per 2 MiB (once a page without huge pages), one touching
+    /// nothing new next to none; the mean is over the calls.
+    #[test]
+    #[cfg(target_os = "linux")]
+    fn faults_are_counted_per_call() {
+        let _serial = crate::alloc::testing::one_at_a_time();
+        const BYTES: usize = 16 << 20;
+        let mut faults = super::Faults::new();
+        let mut kept = faults.count(|| {
+            let mut fresh = vec![0u8; BYTES];
+            fresh.iter_mut().step_by(4096).for_each(|b| *b = 1);
+            fresh
+        });
+        let after_one = faults.per_call().expect("countable");
+        assert!(after_one >= (BYTES >> 21) as f64, "{after_one}");
+        faults.count(|| kept.iter_mut().step_by(4096).for_each(|b| *b = 2));
+        let mean = faults.per_call().expect("countable");
+        assert!(mean <= after_one / 2.0 + 50.0, "{mean} after {after_one}");
+        std::hint::black_box(&kept);
     }
 }

@@ -114,6 +114,11 @@ pub struct Row {
     /// per-vertex method must touch ÷ the measured copy bandwidth; see `bandwidth.rs`).
     #[serde(default)]
     pub bandwidth_floor_ms: Option<f64>,
+    /// Minor page faults per timed call, on average, process-wide (pages the call got
+    /// fresh from the kernel; see `alloc::minor_faults`). Null where they cannot be
+    /// counted, and in files written before they were.
+    #[serde(default)]
+    pub minor_faults_per_call: Option<f64>,
 }
 
 fn machine() -> Machine {
@@ -252,6 +257,7 @@ fn run(quick: bool) -> Result<Results> {
                 median_ms: f64::NAN,
                 round_ms: Vec::new(),
                 peak: 0,
+                faults_per_call: None,
             };
             pending.push(row(mesh, v, &untimed, &out, &reference, bitwise));
             if is_mikk && one_thread_mikk.is_none() {
@@ -265,6 +271,7 @@ fn run(quick: bool) -> Result<Results> {
             row.round_ms = timing.round_ms;
             row.mtri_per_s = tris as f64 / timing.median_ms / 1e3;
             row.peak_extra_bytes = row.peak_extra_bytes.map(|_| timing.peak);
+            row.minor_faults_per_call = timing.faults_per_call;
             if matches!(
                 v.generator,
                 Generator::Ours(TangentMethod::Seed | TangentMethod::Lengyel(_))
@@ -336,6 +343,7 @@ fn row(
         shading_deg_p99: Some(shading),
         bitwise_equal_to_one_thread: bitwise,
         bandwidth_floor_ms: None,
+        minor_faults_per_call: None,
     }
 }
 
@@ -343,8 +351,11 @@ fn log_row(row: &Row) {
     let floor = row.bandwidth_floor_ms.map_or(String::new(), |f| {
         format!("  floor {f:.2} ms ({:.1}× floor)", row.median_ms / f)
     });
+    let faults = row
+        .minor_faults_per_call
+        .map_or(String::new(), |f| format!("  {f:.0} faults/call"));
     eprintln!(
-        "{:<17} {:>8} {:<22} {:<4} {}t {:>10.2} ms {:>8.2} Mtri/s  peak {}{floor}",
+        "{:<17} {:>8} {:<22} {:<4} {}t {:>10.2} ms {:>8.2} Mtri/s  peak {}{floor}{faults}",
         row.mesh,
         row.triangles,
         row.method.name(),
@@ -438,14 +449,17 @@ fn profile(args: &[String]) -> Result<()> {
     let tris = mesh.primitive.triangle_count();
     eprintln!(
         "{} on {} ({tris} triangles, {threads} threads): median {:.2} ms of {runs}, {:.2} Mtri/s, \
-         peak extra {:.1} MB ({:.2}× output); vs C: max {:.2e}°, w mismatch {:.4} %; \
-         digest {:016x}",
+         peak extra {:.1} MB ({:.2}× output), {} minor page faults per call; vs C: max \
+         {:.2e}°, w mismatch {:.4} %; digest {:016x}",
         generator.name(),
         mesh.name,
         timing.median_ms,
         tris as f64 / timing.median_ms / 1e3,
         timing.peak as f64 / 1e6,
         timing.peak as f64 / (mesh.primitive.vertex_count() * 16) as f64,
+        timing
+            .faults_per_call
+            .map_or("uncounted".into(), |f| format!("{f:.0}")),
         vs.angle_deg_max,
         100.0 * vs.w_mismatch_fraction,
         out.digest(&mesh.primitive.indices)
