@@ -405,16 +405,19 @@ fn write_readme(results: &Results, check: bool) -> Result<()> {
     Ok(())
 }
 
-/// `profile GENERATOR [MESH] [TRIANGLES] [RUNS] [THREADS]`: runs one generator on one
-/// mesh (`torus`, `torus-mirrored`, `sphere`, `torus-degenerate` or `toycar`; default the
-/// 1M-triangle torus)
-/// `RUNS` times, for `perf record` or `valgrind --tool=callgrind`, and prints its timing,
-/// its agreement with the C MikkTSpace and a digest of its output's bits (equal digests:
-/// two builds give the same bits).
+/// `profile GENERATOR[,GENERATOR…] [MESH] [TRIANGLES] [RUNS] [THREADS]`: runs generators on
+/// one mesh (`torus`, `torus-mirrored`, `sphere`, `torus-degenerate` or `toycar`; default
+/// the 1M-triangle torus) `RUNS` times, for `perf record` or `valgrind --tool=callgrind`,
+/// and prints each one's timing, page faults, agreement with the C MikkTSpace and a digest
+/// of its output's bits (equal digests: two builds give the same bits). One generator's
+/// calls follow one another; several are timed in `run`'s interleaved rounds, and each
+/// after the first gets its speed ratio to the first, paired round by round.
 fn profile(args: &[String]) -> Result<()> {
-    let name = args.first().context("profile needs a generator name")?;
-    let generator =
-        Generator::from_name(name).with_context(|| format!("unknown generator {name}"))?;
+    let names = args.first().context("profile needs a generator name")?;
+    let generators = names
+        .split(',')
+        .map(|name| Generator::from_name(name).with_context(|| format!("unknown generator {name}")))
+        .collect::<Result<Vec<_>>>()?;
     let arg = |i: usize, default: usize| -> Result<usize> {
         args.get(i).map_or(Ok(default), |a| {
             a.parse().with_context(|| format!("not a number: {a}"))
@@ -432,38 +435,65 @@ fn profile(args: &[String]) -> Result<()> {
         "toycar" => meshes::toycar().context("ToyCar not found (set TBN_ASSETS)")?,
         other => bail!("unknown mesh {other}"),
     };
-    let v = Variant {
-        generator,
-        precision: Precision::F32,
-        threads,
+    let variants: Vec<Variant> = generators
+        .iter()
+        .map(|&generator| Variant {
+            generator,
+            precision: Precision::F32,
+            threads,
+        })
+        .collect();
+    let mut outputs = Vec::with_capacity(variants.len());
+    let timings = match variants.as_slice() {
+        [v] => {
+            let (timing, out) = generator::measure(&mesh, *v, runs)?;
+            outputs.push(out);
+            vec![timing]
+        }
+        _ => generator::measure_interleaved(&mesh, &variants, runs, |_, out| {
+            outputs.push(out);
+            Ok(())
+        })?,
     };
-    let (timing, out) = generator::measure(&mesh, v, runs)?;
     let reference = generator::generate(
         &mesh,
         Variant {
             generator: Generator::REFERENCE,
-            ..v
+            precision: Precision::F32,
+            threads,
         },
     )?;
-    let vs = metrics::vs_reference(&out, &reference, &mesh.primitive.indices);
     let tris = mesh.primitive.triangle_count();
-    eprintln!(
-        "{} on {} ({tris} triangles, {threads} threads): median {:.2} ms of {runs}, {:.2} Mtri/s, \
-         peak extra {:.1} MB ({:.2}× output), {} minor page faults per call; vs C: max \
-         {:.2e}°, w mismatch {:.4} %; digest {:016x}",
-        generator.name(),
-        mesh.name,
-        timing.median_ms,
-        tris as f64 / timing.median_ms / 1e3,
-        timing.peak as f64 / 1e6,
-        timing.peak as f64 / (mesh.primitive.vertex_count() * 16) as f64,
-        timing
-            .faults_per_call
-            .map_or("uncounted".into(), |f| format!("{f:.0}")),
-        vs.angle_deg_max,
-        100.0 * vs.w_mismatch_fraction,
-        out.digest(&mesh.primitive.indices)
-    );
+    for ((v, timing), out) in variants.iter().zip(&timings).zip(&outputs) {
+        let vs = metrics::vs_reference(out, &reference, &mesh.primitive.indices);
+        let versus_first =
+            match report::round_ratio_with_spread(&timing.round_ms, &timings[0].round_ms) {
+                Some(r) if !std::ptr::eq(timing, &timings[0]) => {
+                    format!(
+                        "; {r} as fast as {} in the same rounds",
+                        variants[0].generator.name()
+                    )
+                }
+                _ => String::new(),
+            };
+        eprintln!(
+            "{} on {} ({tris} triangles, {threads} threads): median {:.2} ms of {runs}, {:.2} \
+             Mtri/s, peak extra {:.1} MB ({:.2}× output), {} minor page faults per call; vs C: \
+             max {:.2e}°, w mismatch {:.4} %; digest {:016x}{versus_first}",
+            v.generator.name(),
+            mesh.name,
+            timing.median_ms,
+            tris as f64 / timing.median_ms / 1e3,
+            timing.peak as f64 / 1e6,
+            timing.peak as f64 / (mesh.primitive.vertex_count() * 16) as f64,
+            timing
+                .faults_per_call
+                .map_or("uncounted".into(), |f| format!("{f:.0}")),
+            vs.angle_deg_max,
+            100.0 * vs.w_mismatch_fraction,
+            out.digest(&mesh.primitive.indices)
+        );
+    }
     Ok(())
 }
 
@@ -500,7 +530,7 @@ fn main() -> Result<()> {
         _ => {
             eprintln!(
                 "usage: tbn-bench run [--quick] [--json PATH] [--readme] | readme [--check] \
-                 | profile GENERATOR [MESH] [TRIANGLES] [RUNS] [THREADS]"
+                 | profile GENERATOR[,GENERATOR…] [MESH] [TRIANGLES] [RUNS] [THREADS]"
             );
             bail!("unknown command")
         }

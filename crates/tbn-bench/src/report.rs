@@ -209,31 +209,40 @@ pub(crate) fn speed_ratio(a: &Row, b: &Row) -> f64 {
 /// `b`'s ms ÷ `a`'s round by round, sorted; `None` where the rows did not keep paired
 /// rounds.
 fn round_ratios(a: &Row, b: &Row) -> Option<Vec<f64>> {
-    if a.round_ms.is_empty() || a.round_ms.len() != b.round_ms.len() {
+    paired_ratios(&a.round_ms, &b.round_ms)
+}
+
+/// `b[r] ÷ a[r]` for every round `r`, sorted; `None` unless both hold the same, non-zero
+/// number of rounds.
+fn paired_ratios(a: &[f64], b: &[f64]) -> Option<Vec<f64>> {
+    if a.is_empty() || a.len() != b.len() {
         return None;
     }
-    let mut ratios: Vec<f64> = a
-        .round_ms
-        .iter()
-        .zip(&b.round_ms)
-        .map(|(a, b)| b / a)
-        .collect();
+    let mut ratios: Vec<f64> = a.iter().zip(b).map(|(a, b)| b / a).collect();
     ratios.sort_by(f64::total_cmp);
     Some(ratios)
 }
 
-/// [`speed_ratio`] with, where the rounds pair up, the middle half of the rounds' ratios
-/// (first to third quartile), which shows how much the host moved them: `1.31× (1.17–1.37)`.
+/// The median of sorted ratios with their middle half (first to third quartile), which
+/// shows how much the host moved them: `1.31× (1.17–1.37)`.
+fn with_spread(r: &[f64]) -> String {
+    format!(
+        "{:.2}× ({:.2}–{:.2})",
+        crate::generator::median(r),
+        r[r.len() / 4],
+        r[3 * r.len() / 4]
+    )
+}
+
+/// How many times faster the calls timed `a_ms` ran than those timed `b_ms`, round by
+/// round ([`speed_ratio`]'s pairing), with the spread: `None` unless the rounds pair up.
+pub(crate) fn round_ratio_with_spread(a_ms: &[f64], b_ms: &[f64]) -> Option<String> {
+    paired_ratios(a_ms, b_ms).map(|r| with_spread(&r))
+}
+
+/// [`speed_ratio`] with, where the rounds pair up, the middle half of the rounds' ratios.
 fn speed_ratio_with_spread(a: &Row, b: &Row) -> String {
-    match round_ratios(a, b) {
-        Some(r) => format!(
-            "{:.2}× ({:.2}–{:.2})",
-            crate::generator::median(&r),
-            r[r.len() / 4],
-            r[3 * r.len() / 4]
-        ),
-        None => format!("{:.2}×", speed_ratio(a, b)),
-    }
+    round_ratios(a, b).map_or_else(|| format!("{:.2}×", speed_ratio(a, b)), |r| with_spread(&r))
 }
 
 /// Peak extra memory, in MB and as a multiple of the output tangent buffer.
@@ -521,5 +530,19 @@ mod tests {
         let unpaired = row(20.0, &[]);
         assert_eq!(speed_ratio(&a, &unpaired), 20.0 / 30.0);
         assert_eq!(speed_ratio(&unpaired, &a), 30.0 / 20.0);
+    }
+
+    /// `profile`'s ratio pairs plain round times as the rows' does: the ratios 1, 1.5, 2
+    /// and 3 sorted, the upper median of four and the quartiles at the second and fourth;
+    /// nothing where the rounds do not pair up.
+    #[test]
+    fn round_times_pair_as_rows_do() {
+        let (a, b) = ([10.0, 20.0, 10.0, 10.0], [20.0, 20.0, 30.0, 15.0]);
+        assert_eq!(
+            super::round_ratio_with_spread(&a, &b).as_deref(),
+            Some("2.00× (1.50–3.00)")
+        );
+        assert_eq!(super::round_ratio_with_spread(&a, &b[..3]), None);
+        assert_eq!(super::round_ratio_with_spread(&[], &[]), None);
     }
 }
