@@ -12,6 +12,23 @@ pub use crate::material::{
     TextureTransform, WrapMode,
 };
 
+/// The corner after corner `k` (0, 1 or 2) of a triangle, in its winding order. Edge `k`
+/// of a triangle runs from its corner `k` to corner `NEXT_CORNER[k]`: the convention of
+/// every `(triangle, edge)` pair tbn reports (seam edges, UV-layout edges).
+///
+/// ```
+/// use tbn_core::mesh::{NEXT_CORNER, PREV_CORNER};
+/// let tri = [10, 20, 30];
+/// // Edge 2 of the triangle runs from vertex 30 back to vertex 10.
+/// assert_eq!((tri[2], tri[NEXT_CORNER[2]]), (30, 10));
+/// assert_eq!(tri[PREV_CORNER[0]], 30);
+/// ```
+pub const NEXT_CORNER: [usize; 3] = [1, 2, 0];
+
+/// The corner before corner `k` of a triangle, in its winding order: edge
+/// `PREV_CORNER[k]` runs from it into corner `k`.
+pub const PREV_CORNER: [usize; 3] = [2, 0, 1];
+
 /// Where the origin of a UV set lies, which decides the sign of the bitangent.
 ///
 /// Tangent frames are always built so that the bitangent points towards "image up"

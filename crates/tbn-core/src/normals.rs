@@ -8,6 +8,8 @@
 
 use glam::Vec3;
 
+use crate::mesh::{NEXT_CORNER, PREV_CORNER};
+
 /// Computes one unit normal per vertex. `indices` must be a triangle list whose indices
 /// are `< positions.len()` (see [`crate::Primitive::validate`]); non-finite faces are
 /// skipped.
@@ -21,8 +23,8 @@ pub fn angle_weighted(positions: &[Vec3], indices: &[u32]) -> Vec<Vec3> {
             continue;
         };
         for k in 0..3 {
-            let a = (p[(k + 1) % 3] - p[k]).normalize_or_zero();
-            let b = (p[(k + 2) % 3] - p[k]).normalize_or_zero();
+            let a = (p[NEXT_CORNER[k]] - p[k]).normalize_or_zero();
+            let b = (p[PREV_CORNER[k]] - p[k]).normalize_or_zero();
             let angle = a.dot(b).clamp(-1.0, 1.0).acos();
             sum[i[k]] += n * angle;
         }

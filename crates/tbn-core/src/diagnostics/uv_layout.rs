@@ -10,6 +10,8 @@ use std::collections::HashMap;
 
 use glam::{Vec2, Vec3};
 
+use crate::mesh::NEXT_CORNER;
+
 /// What [`read`] finds.
 #[derive(Debug, Default)]
 pub(crate) struct Layout {
@@ -113,7 +115,7 @@ pub(crate) fn welded_edges(positions: &[Vec3], indices: &[u32]) -> (Vec<u32>, Ve
     for (t, tri) in indices.chunks_exact(3).enumerate() {
         for e in 0..3 {
             let a = weld[tri[e] as usize];
-            let b = weld[tri[(e + 1) % 3] as usize];
+            let b = weld[tri[NEXT_CORNER[e]] as usize];
             if a != b {
                 edges.push((a.min(b), a.max(b), t as u32, e as u8));
             }

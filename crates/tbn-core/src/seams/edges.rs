@@ -18,6 +18,7 @@ use std::collections::HashMap;
 use glam::{Mat2, Vec2, Vec3, Vec4};
 
 use crate::diagnostics::angle_deg;
+use crate::mesh::NEXT_CORNER;
 
 use crate::diagnostics::uv_layout::{UnionFind, welded_edges};
 
@@ -122,7 +123,7 @@ pub(super) fn find(m: &Mesh<'_>, crease_deg: f32) -> (Vec<Found>, Passed) {
             triangle: x.2,
             corners: [
                 3 * x.2 as usize + x.3 as usize,
-                3 * x.2 as usize + (x.3 as usize + 1) % 3,
+                3 * x.2 as usize + NEXT_CORNER[x.3 as usize],
             ],
         };
         // Side 1's corners matched to side 0's ends by welded position.

@@ -7,6 +7,7 @@
 use glam::{Vec3, Vec4};
 use tbn_core::Scene;
 use tbn_core::diagnostics::{PrimitiveDiagnostics, examined_uv_set};
+use tbn_core::mesh::NEXT_CORNER;
 use tbn_core::tangent_stage::{FrameSource, FramesKey};
 use tbn_core::{TangentFrames, TangentMethod};
 
@@ -273,7 +274,7 @@ fn layout_lines(
     let idx = &prim.indices;
     let on_seam = d.seam_edges.iter().any(|&(t, k)| {
         let a = idx.get(3 * t as usize + k as usize);
-        let b = idx.get(3 * t as usize + (k as usize + 1) % 3);
+        let b = idx.get(3 * t as usize + NEXT_CORNER[k as usize]);
         a == Some(&pick.vertex) || b == Some(&pick.vertex)
     });
     line(

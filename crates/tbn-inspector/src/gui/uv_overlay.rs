@@ -9,6 +9,7 @@
 use eframe::egui;
 use glam::Vec2;
 use tbn_core::diagnostics::PrimitiveDiagnostics;
+use tbn_core::mesh::NEXT_CORNER;
 use tbn_core::normal_map_convention::{GreenGuess, NormalMapHints, TILE};
 use tbn_core::{Material, Primitive, Scene, UvConvention};
 
@@ -106,12 +107,12 @@ pub(crate) fn rasterize(
         let c = triangle_colour(uv, convention);
         let p = uv.map(|x| to_image(x, convention));
         for k in 0..3 {
-            line(p[k], p[(k + 1) % 3], c, 1);
+            line(p[k], p[NEXT_CORNER[k]], c, 1);
         }
     }
     for &(t, k) in seams {
         let Some(uv) = tri(t as usize) else { continue };
-        let (a, b) = (uv[k as usize], uv[(k as usize + 1) % 3]);
+        let (a, b) = (uv[k as usize], uv[NEXT_CORNER[k as usize]]);
         line(to_image(a, convention), to_image(b, convention), SEAM, 2);
     }
     out
@@ -339,7 +340,7 @@ impl Triangles<'_> {
             };
             let (a, b) = (
                 self.screen(uv[k as usize]),
-                self.screen(uv[(k as usize + 1) % 3]),
+                self.screen(uv[NEXT_CORNER[k as usize]]),
             );
             if egui::Rect::from_two_pos(a, b).intersects(self.visible) {
                 painter.line_segment([a, b], egui::Stroke::new(2.0, colour(SEAM)));
@@ -367,7 +368,7 @@ impl Triangles<'_> {
         if let Some(uv) = self.uv(pick.triangle) {
             let p = uv.map(|x| self.screen(x));
             for k in 0..3 {
-                painter.line_segment([p[k], p[(k + 1) % 3]], egui::Stroke::new(2.5, PICK));
+                painter.line_segment([p[k], p[NEXT_CORNER[k]]], egui::Stroke::new(2.5, PICK));
             }
         }
         if let Some(uv) = self.uvs.get(pick.vertex as usize) {

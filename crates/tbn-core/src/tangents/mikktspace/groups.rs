@@ -7,7 +7,8 @@ use std::sync::atomic::{AtomicU32, Ordering};
 use glam::{Vec3, Vec4};
 
 use super::evaluate::{Geometry, Member, Sink, Tris, corner_angle, edge_units, evaluate_group};
-use super::{NONE, PREV, Triangle, edge_ends};
+use super::{NONE, Triangle, edge_ends};
+use crate::mesh::PREV_CORNER;
 
 /// Step 3 over all edges: each corner slot's neighbour triangle across its edge (edge k
 /// of triangle g runs corner k → k + 1), paired greedily in triangle order as the
@@ -21,13 +22,13 @@ fn pair_edges(start: &[u32], corner_of: &[u32], tri_w: &[[u32; 3]]) -> Vec<u32> 
         edges.clear();
         for &c in &corner_of[start[v] as usize..start[v + 1] as usize] {
             let (g, k) = ((c / 3) as usize, (c % 3) as usize);
-            // Edge k runs corner k → NEXT[k]; edge PREV[k] runs corner PREV[k] → k.
+            // Edge k runs corner k → NEXT_CORNER[k]; edge PREV_CORNER[k] runs corner PREV_CORNER[k] → k.
             let (next, prev) = edge_ends(tri_w[g], k);
             if next > v as u32 {
                 edges.push((next, (3 * g + k) as u32, true));
             }
             if prev > v as u32 {
-                edges.push((prev, (3 * g + PREV[k]) as u32, false));
+                edges.push((prev, (3 * g + PREV_CORNER[k]) as u32, false));
             }
         }
         // The reference orders edges by (min, max, triangle); slots of one triangle never
@@ -86,7 +87,7 @@ fn flood(neighbour: &[u32], tri_w: &[[u32; 3]], tris: &mut [Triangle]) -> (Group
             member_of[3 * g + k] = groups.members.len() as u32;
             groups.members.push((3 * g + k) as u32);
             stack.clear();
-            for e in [PREV[k], k] {
+            for e in [PREV_CORNER[k], k] {
                 if neighbour[3 * g + e] != NONE {
                     stack.push(neighbour[3 * g + e]);
                 }
@@ -108,9 +109,9 @@ fn flood(neighbour: &[u32], tri_w: &[[u32; 3]], tris: &mut [Triangle]) -> (Group
                 }
                 member_of[3 * t + i] = groups.members.len() as u32;
                 groups.members.push((3 * t + i) as u32);
-                // Pushed in reverse so the edge PREV[i] side is explored first, as in the
+                // Pushed in reverse so the edge PREV_CORNER[i] side is explored first, as in the
                 // reference's recursion (the set reached does not depend on it).
-                for e in [i, PREV[i]] {
+                for e in [i, PREV_CORNER[i]] {
                     if neighbour[3 * t + e] != NONE {
                         stack.push(neighbour[3 * t + e]);
                     }
@@ -424,10 +425,10 @@ pub(super) fn pair_fan(
     edges.clear();
     for (m, &slot) in slots.iter().enumerate() {
         let (g, i) = ((slot / 3) as usize, (slot % 3) as usize);
-        // Edge i runs v → w[NEXT[i]]; edge PREV[i] runs w[PREV[i]] → v.
+        // Edge i runs v → w[NEXT_CORNER[i]]; edge PREV_CORNER[i] runs w[PREV_CORNER[i]] → v.
         let (next, prev) = edge_ends(tri_w[g], i);
         edges.push((next, (3 * g + i) as u32, true, m as u32));
-        edges.push((prev, (3 * g + PREV[i]) as u32, false, m as u32));
+        edges.push((prev, (3 * g + PREV_CORNER[i]) as u32, false, m as u32));
     }
     // The reference's order within an edge key is by triangle, i.e. by slot.
     edges.sort_unstable_by_key(|e| (e.0, e.1));

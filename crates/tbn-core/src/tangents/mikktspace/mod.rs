@@ -66,21 +66,16 @@ use glam::{Vec2, Vec3, Vec4};
 use super::assemble::Fallback;
 use super::cpu::Cpu;
 use super::{Prepared, TangentFrames, TangentMethod, TangentReport, UvReader};
+use crate::mesh::{NEXT_CORNER, PREV_CORNER};
 
 pub(super) const NONE: u32 = u32::MAX;
 
-/// The corner after corner `i` (0, 1 or 2) of a triangle, in its winding order: edge `i`
-/// runs from corner `i` to corner `NEXT[i]`.
-pub(super) const NEXT: [usize; 3] = [1, 2, 0];
-/// The corner before corner `i` of a triangle: edge `PREV[i]` runs from it into corner `i`.
-pub(super) const PREV: [usize; 3] = [2, 0, 1];
-
 /// The far ends of the outgoing and the incoming edge of corner `i` (0, 1 or 2) of the
-/// triangle with vertices `w`: `(w[NEXT[i]], w[PREV[i]])`. Looked up, not branched on:
+/// triangle with vertices `w`: `(w[NEXT_CORNER[i]], w[PREV_CORNER[i]])`. Looked up, not branched on:
 /// which corner of its triangle a fan's member is, is random.
 #[inline(always)]
 pub(super) fn edge_ends(w: [u32; 3], i: usize) -> (u32, u32) {
-    (w[NEXT[i]], w[PREV[i]])
+    (w[NEXT_CORNER[i]], w[PREV_CORNER[i]])
 }
 
 /// The reference's `NotZero`: |x| > FLT_MIN.
@@ -443,8 +438,9 @@ mod tests {
     use glam::{Vec2, Vec3};
 
     use super::super::Prepared;
-    use super::{NEXT, PREV, edge_ends, groups, solve_with};
+    use super::{edge_ends, groups, solve_with};
     use crate::mesh::{MeshView, UvConvention};
+    use crate::mesh::{NEXT_CORNER, PREV_CORNER};
     use crate::tangents::TangentMethod;
 
     /// The tests' meshes: positions, normals, UVs, indices.
@@ -488,7 +484,7 @@ mod tests {
 
     /// The corner rotation, by hand: in the triangle (10, 20, 30), corner 0's edges run
     /// 10 → 20 and 30 → 10, corner 1's 20 → 30 and 10 → 20, corner 2's 30 → 10 and
-    /// 20 → 30; and NEXT and PREV undo each other.
+    /// 20 → 30; and NEXT_CORNER and PREV_CORNER undo each other.
     #[test]
     fn edge_ends_follow_the_winding() {
         let w = [10, 20, 30];
@@ -496,8 +492,11 @@ mod tests {
         assert_eq!(edge_ends(w, 1), (30, 10));
         assert_eq!(edge_ends(w, 2), (10, 20));
         for i in 0..3 {
-            assert_eq!((PREV[NEXT[i]], NEXT[PREV[i]]), (i, i));
-            assert_ne!(NEXT[i], i);
+            assert_eq!(
+                (PREV_CORNER[NEXT_CORNER[i]], NEXT_CORNER[PREV_CORNER[i]]),
+                (i, i)
+            );
+            assert_ne!(NEXT_CORNER[i], i);
         }
     }
 
