@@ -219,31 +219,26 @@ pub struct Timing {
 struct Faults {
     total: u64,
     calls: usize,
-    countable: bool,
+    /// Some count could not be read.
+    uncounted: bool,
 }
 
 impl Faults {
-    fn new() -> Faults {
-        Faults {
-            countable: alloc::minor_faults().is_some(),
-            ..Faults::default()
-        }
-    }
-
     /// `f()`, its faults counted.
     fn count<T>(&mut self, f: impl FnOnce() -> T) -> T {
         let before = alloc::minor_faults();
         let r = f();
         match (before, alloc::minor_faults()) {
             (Some(b), Some(a)) => self.total += a.saturating_sub(b),
-            _ => self.countable = false,
+            _ => self.uncounted = true,
         }
         self.calls += 1;
         r
     }
 
+    /// The mean over the calls counted; `None` before any, or where a count failed.
     fn per_call(&self) -> Option<f64> {
-        (self.countable && self.calls > 0).then(|| self.total as f64 / self.calls as f64)
+        (!self.uncounted && self.calls > 0).then(|| self.total as f64 / self.calls as f64)
     }
 }
 
@@ -283,7 +278,7 @@ pub fn measure(mesh: &BenchMesh, v: Variant, runs: usize) -> Result<(Timing, Out
         let (out, peak) = alloc::peak_extra(|| generate(mesh, v));
         let mut out = out?;
         let mut times = Vec::with_capacity(runs);
-        let mut faults = Faults::new();
+        let mut faults = Faults::default();
         for _ in 0..runs {
             drop(out);
             out = faults.count(|| -> Result<_> {
@@ -337,7 +332,7 @@ pub fn measure_interleaved(
         peaks.push(peak);
     }
     let mut times = vec![Vec::with_capacity(runs); variants.len()];
-    let mut faults: Vec<Faults> = variants.iter().map(|_| Faults::new()).collect();
+    let mut faults: Vec<Faults> = variants.iter().map(|_| Faults::default()).collect();
     for round in 0..runs {
         let n = variants.len();
         for k in (0..n).map(|i| (round + i) % n) {
@@ -446,7 +441,7 @@ mod tests {
     fn faults_are_counted_per_call() {
         let _serial = crate::alloc::testing::one_at_a_time();
         const BYTES: usize = 16 << 20;
-        let mut faults = super::Faults::new();
+        let mut faults = super::Faults::default();
         let mut kept = faults.count(|| {
             let mut fresh = vec![0u8; BYTES];
             fresh.iter_mut().step_by(4096).for_each(|b| *b = 1);

@@ -464,18 +464,17 @@ fn profile(args: &[String]) -> Result<()> {
         },
     )?;
     let tris = mesh.primitive.triangle_count();
-    for ((v, timing), out) in variants.iter().zip(&timings).zip(&outputs) {
+    for (k, ((v, timing), out)) in variants.iter().zip(&timings).zip(&outputs).enumerate() {
         let vs = metrics::vs_reference(out, &reference, &mesh.primitive.indices);
-        let versus_first =
-            match report::round_ratio_with_spread(&timing.round_ms, &timings[0].round_ms) {
-                Some(r) if !std::ptr::eq(timing, &timings[0]) => {
-                    format!(
-                        "; {r} as fast as {} in the same rounds",
-                        variants[0].generator.name()
-                    )
-                }
-                _ => String::new(),
-            };
+        let versus_first = (k > 0)
+            .then(|| report::round_ratio_with_spread(&timing.round_ms, &timings[0].round_ms))
+            .flatten()
+            .map_or(String::new(), |r| {
+                format!(
+                    "; {r} as fast as {} in the same rounds",
+                    variants[0].generator.name()
+                )
+            });
         eprintln!(
             "{} on {} ({tris} triangles, {threads} threads): median {:.2} ms of {runs}, {:.2} \
              Mtri/s, peak extra {:.1} MB ({:.2}× output), {} minor page faults per call; vs C: \

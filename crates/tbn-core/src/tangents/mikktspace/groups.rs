@@ -22,7 +22,8 @@ fn pair_edges(start: &[u32], corner_of: &[u32], tri_w: &[[u32; 3]]) -> Vec<u32> 
         edges.clear();
         for &c in &corner_of[start[v] as usize..start[v + 1] as usize] {
             let (g, k) = ((c / 3) as usize, (c % 3) as usize);
-            // Edge k runs corner k → NEXT_CORNER[k]; edge PREV_CORNER[k] runs corner PREV_CORNER[k] → k.
+            // Edge k runs corner k → NEXT_CORNER[k]; edge PREV_CORNER[k] runs corner
+            // PREV_CORNER[k] → k.
             let (next, prev) = edge_ends(tri_w[g], k);
             if next > v as u32 {
                 edges.push((next, (3 * g + k) as u32, true));

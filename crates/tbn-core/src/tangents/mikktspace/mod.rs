@@ -71,8 +71,8 @@ use crate::mesh::{NEXT_CORNER, PREV_CORNER};
 pub(super) const NONE: u32 = u32::MAX;
 
 /// The far ends of the outgoing and the incoming edge of corner `i` (0, 1 or 2) of the
-/// triangle with vertices `w`: `(w[NEXT_CORNER[i]], w[PREV_CORNER[i]])`. Looked up, not branched on:
-/// which corner of its triangle a fan's member is, is random.
+/// triangle with vertices `w`: `(w[NEXT_CORNER[i]], w[PREV_CORNER[i]])`. Looked up, not
+/// branched on: which corner of its triangle a fan's member is, is random.
 #[inline(always)]
 pub(super) fn edge_ends(w: [u32; 3], i: usize) -> (u32, u32) {
     (w[NEXT_CORNER[i]], w[PREV_CORNER[i]])
@@ -439,8 +439,7 @@ mod tests {
 
     use super::super::Prepared;
     use super::{edge_ends, groups, solve_with};
-    use crate::mesh::{MeshView, UvConvention};
-    use crate::mesh::{NEXT_CORNER, PREV_CORNER};
+    use crate::mesh::{MeshView, NEXT_CORNER, PREV_CORNER, UvConvention};
     use crate::tangents::TangentMethod;
 
     /// The tests' meshes: positions, normals, UVs, indices.
