@@ -69,11 +69,12 @@ for_cpu! {
 /// The vertices split into partitions by the top bits of their hash (a stable counting
 /// sort, so each partition lists its vertices in ascending order), small enough that each
 /// partition's hash table stays in cache: partition `p` is
-/// `order[start[p]..start[p + 1]]`, and `hashes[v]` is vertex `v`'s hash's low half.
+/// `entries[start[p]..start[p + 1]]`, each entry a vertex with its hash's low half
+/// (`(hash, vertex)`), so that the table is filled from the entries alone, without a
+/// lookup per vertex into a table of all the hashes.
 struct Partitions {
     start: Vec<u32>,
-    order: Vec<u32>,
-    hashes: Vec<u32>,
+    entries: Vec<(u32, u32)>,
 }
 
 /// Vertices per partition, about (a power of two).
@@ -107,49 +108,46 @@ fn partition(keys: &Keys<'_>, cpu: Cpu) -> Partitions {
     for &h in &full {
         start[part_of(h) + 2] += 1;
     }
-    for p in 2..parts + 2 {
-        start[p] += start[p - 1];
+    let mut sum = 0;
+    for s in &mut start[2..] {
+        sum += *s;
+        *s = sum;
     }
-    let mut order = vec![0u32; n];
+    let mut entries = vec![(0u32, 0u32); n];
     for (v, &h) in full.iter().enumerate() {
         let at = &mut start[part_of(h) + 1];
-        order[*at as usize] = v as u32;
+        entries[*at as usize] = (h as u32, v as u32);
         *at += 1;
     }
     start.pop();
-    let hashes = full.into_iter().map(|h| h as u32).collect();
-    Partitions {
-        start,
-        order,
-        hashes,
-    }
+    Partitions { start, entries }
 }
 
-/// Welds partition `vertices` (ascending, all with the same top hash bits): `rep(i, r)`
-/// gets, for its `i`-th vertex, the lowest vertex with the same key (itself when it is
-/// the first); stops, returning false, when `rep` does.
+/// Welds partition `entries` (ascending by vertex, all with the same top hash bits, each
+/// with its hash's low half): `rep(i, r)` gets, for its `i`-th vertex, the lowest vertex
+/// with the same key (itself when it is the first); stops, returning false, when `rep`
+/// does. The table keeps each vertex with its hash, so a probe compares hashes without
+/// looking one up, and keys only where the hashes are equal.
 #[inline(always)]
 fn weld_partition(
     keys: &Keys<'_>,
-    hashes: &[u32],
-    vertices: &[u32],
-    table: &mut Vec<u32>,
+    entries: &[(u32, u32)],
+    table: &mut Vec<(u32, u32)>,
     mut rep: impl FnMut(usize, u32) -> bool,
 ) -> bool {
-    let capacity = (2 * vertices.len()).next_power_of_two().max(16);
+    let capacity = (2 * entries.len()).next_power_of_two().max(16);
     let mask = capacity - 1;
     table.clear();
-    table.resize(capacity, NONE);
-    for (i, &v) in vertices.iter().enumerate() {
-        let h = hashes[v as usize];
+    table.resize(capacity, (0, NONE));
+    for (i, &(h, v)) in entries.iter().enumerate() {
         let mut slot = h as usize & mask;
         let found = loop {
-            let e = table[slot];
+            let (eh, e) = table[slot];
             if e == NONE {
-                table[slot] = v;
+                table[slot] = (h, v);
                 break v;
             }
-            if hashes[e as usize] == h && keys.key(e as usize) == keys.key(v as usize) {
+            if eh == h && keys.key(e as usize) == keys.key(v as usize) {
                 break e;
             }
             slot = (slot + 1) & mask;
@@ -165,9 +163,9 @@ fn weld_partition(
 /// with its own table).
 fn all_partitions(
     parts: &Partitions,
-    run: impl Fn(&mut Vec<u32>, &[u32]) -> bool + Sync + Send,
+    run: impl Fn(&mut Vec<(u32, u32)>, &[(u32, u32)]) -> bool + Sync + Send,
 ) -> bool {
-    let range = |p: usize| &parts.order[parts.start[p] as usize..parts.start[p + 1] as usize];
+    let range = |p: usize| &parts.entries[parts.start[p] as usize..parts.start[p + 1] as usize];
     let count = parts.start.len() - 1;
     #[cfg(feature = "parallel")]
     {
@@ -197,9 +195,9 @@ pub(super) fn weld(positions: &[Vec3], normals: &[Vec3], uvs: UvReader<'_>) -> V
     let mut welded = vec![NONE; positions.len()];
     let mut table = Vec::new();
     for p in 0..parts.start.len() - 1 {
-        let vertices = &parts.order[parts.start[p] as usize..parts.start[p + 1] as usize];
-        weld_partition(&keys, &parts.hashes, vertices, &mut table, |i, r| {
-            welded[vertices[i] as usize] = r;
+        let entries = &parts.entries[parts.start[p] as usize..parts.start[p + 1] as usize];
+        weld_partition(&keys, entries, &mut table, |i, r| {
+            welded[entries[i].1 as usize] = r;
             true
         });
     }
@@ -221,24 +219,23 @@ pub(super) fn all_distinct(
         uvs,
     };
     let parts = partition(&keys, cpu);
-    all_partitions(&parts, |table, vertices| {
-        partition_distinct(cpu, &keys, &parts.hashes, vertices, table)
+    all_partitions(&parts, |table, entries| {
+        partition_distinct(cpu, &keys, entries, table)
     })
 }
 
-/// Whether no two of partition `vertices` weld (see [`weld_partition`]).
+/// Whether no two of partition `entries` weld (see [`weld_partition`]).
 #[inline(always)]
-fn distinct_in(keys: &Keys<'_>, hashes: &[u32], vertices: &[u32], table: &mut Vec<u32>) -> bool {
-    weld_partition(keys, hashes, vertices, table, |i, r| r == vertices[i])
+fn distinct_in(keys: &Keys<'_>, entries: &[(u32, u32)], table: &mut Vec<(u32, u32)>) -> bool {
+    weld_partition(keys, entries, table, |i, r| r == entries[i].1)
 }
 
 for_cpu! {
     /// [`distinct_in`] as `cpu`'s copy.
     fn partition_distinct(
         keys: &Keys<'_>,
-        hashes: &[u32],
-        vertices: &[u32],
-        table: &mut Vec<u32>,
+        entries: &[(u32, u32)],
+        table: &mut Vec<(u32, u32)>,
     ) -> bool = distinct_in;
 }
 
