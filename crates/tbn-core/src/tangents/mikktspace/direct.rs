@@ -326,20 +326,27 @@ fn buckets(
             start[v as usize + 2] += 1;
         }
     }
-    for v in 2..vertex_count + 2 {
-        start[v] += start[v - 1];
+    // The running sum kept in a register (adding each count to the entry stored just
+    // before waits for that store: a serial chain through memory).
+    let mut sum = 0;
+    for s in &mut start[2..] {
+        sum += *s;
+        *s = sum;
     }
     let mut corner_of = vec![0u32; 3 * (tri_w.len() - degenerate.len())];
-    let mut next_degenerate = degenerate.iter().copied().peekable();
-    for (t, w) in tri_w.iter().enumerate() {
-        if next_degenerate.next_if_eq(&(t as u32)).is_some() {
-            continue;
+    // The healthy triangles between one degenerate triangle and the next, each stretch
+    // in one loop with no test per triangle.
+    let mut from = 0;
+    for end in degenerate.iter().map(|&t| t as usize).chain([tri_w.len()]) {
+        for (t, w) in tri_w[from..end].iter().enumerate() {
+            let c = 3 * (from + t) as u32;
+            for (k, &v) in w.iter().enumerate() {
+                let at = &mut start[v as usize + 1];
+                corner_of[*at as usize] = c + k as u32;
+                *at += 1;
+            }
         }
-        for (k, &v) in w.iter().enumerate() {
-            let at = &mut start[v as usize + 1];
-            corner_of[*at as usize] = (3 * t + k) as u32;
-            *at += 1;
-        }
+        from = end + 1;
     }
     start.pop();
     (start, corner_of, degenerate)
