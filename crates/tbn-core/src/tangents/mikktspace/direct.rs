@@ -29,7 +29,8 @@ use super::super::index_hash::IndexMap;
 use super::super::radix_sort;
 use super::super::{Prepared, TangentFrames, TangentMethod, TangentReport, UvReader, basis};
 use super::evaluate::{
-    Geometry, LANES, Sink, TriangleLanes, Tris, acos_l, corner_cos, st_terms, within_60,
+    Geometry, LANES, Sink, TriangleLanes, Tris, acos_l, corner_cos, edge_units_l, st_terms,
+    within_60,
 };
 use super::group_with_any;
 use super::groups::{self, FanScratch, GroupWithAny};
@@ -647,13 +648,22 @@ fn simple_fan_of<const K: usize>(
     let mut xs = [0u32; SIMPLE + 1];
     xs[..K].copy_from_slice(&out_x);
     xs[K] = in_x[first];
-    let mut units = [Vec3::ZERO; SIMPLE + 1];
     let (n, p1) = (geo.normals[v], geo.positions[v]);
-    // One edge at a time: a fan has too few to fill the lanes of `edge_units`, whose
-    // operations these are (`lanes_equal_the_scalar_operations`), so the same bits.
-    for (unit, &x) in units[..=K].iter_mut().zip(&xs[..=K]) {
-        *unit = normalize_or_keep(project(geo.positions[x as usize] - p1, n));
-    }
+    // The unit edges in lanes, as `edge_units` computes them (the same bits): up to
+    // LANES of them at once, and the ninth of a fan of eight alone.
+    let lanes = edge_units_l(n, p1, &xs[..(K + 1).min(LANES)], geo.positions);
+    let ninth = if K < LANES {
+        Vec3::ZERO
+    } else {
+        normalize_or_keep(project(geo.positions[xs[LANES] as usize] - p1, n))
+    };
+    let unit = |j: usize| {
+        if j < LANES {
+            Vec3::new(lanes[0][j], lanes[1][j], lanes[2][j])
+        } else {
+            ninth
+        }
+    };
     let st = st_terms(n, &st.v[0], &st.v[1]);
     let (fs, ft) = (st.get(0, 0), st.get(1, 0));
     // Each member's cosine, where it passes the test; then all the corner angles at once
@@ -666,7 +676,7 @@ fn simple_fan_of<const K: usize>(
             within &= dot(s, fs) > 0.5 && within_60(t, ft);
         }
         let incoming = if pred[m] == NONE { K } else { pred[m] as usize };
-        cos[m] = corner_cos(units[m], units[incoming]);
+        cos[m] = corner_cos(unit(m), unit(incoming));
     }
     if !within {
         return Ok(None);

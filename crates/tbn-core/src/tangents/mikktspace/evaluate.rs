@@ -565,18 +565,25 @@ fn corner_angles(n: Vec3, e0: &Lane3, e1: &Lane3) -> [f32; LANES] {
 /// same operations, so a fan whose corners share an edge computes it once.
 pub(super) fn edge_units(n: Vec3, p1: Vec3, xs: &[u32], positions: &[Vec3], out: &mut [Vec3]) {
     for (xs, out) in xs.chunks(LANES).zip(out.chunks_mut(LANES)) {
-        let mut e = [[0.0; LANES]; 3];
-        for (l, &x) in xs.iter().enumerate() {
-            let d = positions[x as usize] - p1;
-            e[0][l] = d.x;
-            e[1][l] = d.y;
-            e[2][l] = d.z;
-        }
-        let u = normalize_l(&project_l(&e, n));
+        let u = edge_units_l(n, p1, xs, positions);
         for (l, o) in out.iter_mut().enumerate() {
             *o = Vec3::new(u[0][l], u[1][l], u[2][l]);
         }
     }
+}
+
+/// [`edge_units`] for at most [`LANES`] edges, left in lanes (lane `j` for `xs[j]`; the
+/// lanes past `xs.len()` are zero).
+#[inline(always)]
+pub(super) fn edge_units_l(n: Vec3, p1: Vec3, xs: &[u32], positions: &[Vec3]) -> Lane3 {
+    let mut e = [[0.0; LANES]; 3];
+    for (l, &x) in xs.iter().enumerate().take(LANES) {
+        let d = positions[x as usize] - p1;
+        e[0][l] = d.x;
+        e[1][l] = d.y;
+        e[2][l] = d.z;
+    }
+    normalize_l(&project_l(&e, n))
 }
 
 /// The corner angle between two unit edges of [`edge_units`] (the corner's edge to its
