@@ -56,21 +56,34 @@ fn adversarial_meshes_agree() {
 
 #[test]
 fn output_is_bitwise_identical_for_any_thread_count() {
-    // Large enough that every parallel step splits into many tasks.
+    // Large enough that every parallel step splits into many tasks; the second with
+    // degenerate triangles (two equal corners) in both halves of its triangles, which
+    // several threads count at once.
     let mesh = analytic::torus(400, 200, 1.0, 0.3, true).primitive;
-    let with_threads = |n: usize| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .expect("thread pool")
-            .install(|| run(&mesh, TangentMethod::MikkTSpace))
-    };
-    let one = with_threads(1);
-    for n in [2, 3, 8] {
-        let many = with_threads(n);
-        assert_eq!(one.tangents, many.tangents, "{n} threads");
-        assert_eq!(one.remapped, many.remapped, "{n} threads");
-        assert_eq!(one.copy_of, many.copy_of, "{n} threads");
+    let mut collapsed = mesh.clone();
+    let triangles = collapsed.indices.len() / 3;
+    let collapsing = (5..triangles).step_by(97);
+    let degenerate = collapsing.len();
+    for t in collapsing {
+        collapsed.indices[3 * t + 2] = collapsed.indices[3 * t];
+    }
+    for (mesh, degenerate) in [(mesh, 0), (collapsed, degenerate)] {
+        let with_threads = |n: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .expect("thread pool")
+                .install(|| run(&mesh, TangentMethod::MikkTSpace))
+        };
+        let one = with_threads(1);
+        assert_eq!(one.report.degenerate_triangles.len(), degenerate);
+        for n in [2, 3, 8] {
+            let many = with_threads(n);
+            assert_eq!(one.tangents, many.tangents, "{n} threads");
+            assert_eq!(one.remapped, many.remapped, "{n} threads");
+            assert_eq!(one.copy_of, many.copy_of, "{n} threads");
+            assert_eq!(one.report, many.report, "{n} threads");
+        }
     }
 }
 
