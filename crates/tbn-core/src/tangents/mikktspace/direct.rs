@@ -30,12 +30,12 @@ use super::super::radix_sort;
 use super::super::{Prepared, TangentFrames, TangentMethod, TangentReport, UvReader, basis};
 use super::evaluate::{
     Geometry, LANES, Sink, TriangleLanes, Tris, acos_l, corner_cos, edge_units_l, st_terms,
-    within_60,
+    within_60_l,
 };
 use super::group_with_any;
 use super::groups::{self, FanScratch, GroupWithAny};
 use super::weld;
-use super::{NONE, Triangle, dot, edge_ends, normalize_or_keep, project};
+use super::{NONE, Triangle, edge_ends, normalize_or_keep, project};
 
 /// Vertices per block of the parallel fan pass.
 const BLOCK: usize = 4096;
@@ -669,16 +669,13 @@ fn simple_fan_of<const K: usize>(
     // Each member's cosine, where it passes the test; then all the corner angles at once
     // in lanes (`corner_angle`'s operations).
     let mut cos = [0.0f32; LANES];
-    let mut within = true;
     for m in 0..K {
-        let (s, t) = (st.get(0, m), st.get(1, m));
-        if m > 0 {
-            within &= dot(s, fs) > 0.5 && within_60(t, ft);
-        }
         let incoming = if pred[m] == NONE { K } else { pred[m] as usize };
         cos[m] = corner_cos(unit(m), unit(incoming));
     }
-    if !within {
+    // Every member but the first against the first, all at once.
+    let others = live & !1;
+    if within_60_l(&st.v[0], &st.v[1], fs, ft) & others != others {
         return Ok(None);
     }
     let angles = acos_l(&cos);

@@ -416,6 +416,23 @@ pub(super) fn within_60(a: Vec3, b: Vec3) -> bool {
     d > 0.0 && d * d > 0.25 * dot(a, a) * dot(b, b)
 }
 
+/// The 60° test of a member against the first, per lane: bit `l` is set where
+/// `dot(s_l, fs) > 0.5` and [`within_60`]`(t_l, ft)`, by the same operations in the same
+/// order (so the same bits decide), for all lanes at once.
+#[inline(always)]
+pub(super) fn within_60_l(s: &Lane3, t: &Lane3, fs: Vec3, ft: Vec3) -> u32 {
+    let ff = dot(ft, ft);
+    let mut mask = 0u32;
+    for l in 0..LANES {
+        let ds = s[0][l] * fs.x + s[1][l] * fs.y + s[2][l] * fs.z;
+        let d = t[0][l] * ft.x + t[1][l] * ft.y + t[2][l] * ft.z;
+        let tt = t[0][l] * t[0][l] + t[1][l] * t[1][l] + t[2][l] * t[2][l];
+        let pass = (ds > 0.5) & (d > 0.0) & (d * d > 0.25 * tt * ff);
+        mask |= u32::from(pass) << l;
+    }
+    mask
+}
+
 /// The angle-weighted sum of the members' s that pass `keep`, normalised, with sign `w`.
 #[inline]
 pub(super) fn sum_members(list: &[Member], w: f32, keep: impl Fn(&Member) -> bool) -> Vec4 {
@@ -712,6 +729,17 @@ mod tests {
             let xs: Vec<u32> = (0..2 * LANES as u32).collect();
             let mut units = vec![Vec3::ZERO; xs.len()];
             edge_units(n, p1, &xs, &positions, &mut units);
+            // The 60° test in lanes against lane 0 and against a vector of its own.
+            let (fs, ft) = (input.get(0, 0), input.get(1, 0));
+            let other = Vec3::new(value(), value(), value());
+            for (a, b) in [(fs, ft), (other, ft), (fs, other)] {
+                let mask = within_60_l(&input.v[0], &input.v[1], a, b);
+                for l in 0..LANES {
+                    let (s, t) = (input.get(0, l), input.get(1, l));
+                    let scalar = dot(s, a) > 0.5 && within_60(t, b);
+                    assert_eq!(mask >> l & 1 == 1, scalar, "lane {l}");
+                }
+            }
             for (l, (s, t, angle)) in scalar.into_iter().enumerate() {
                 let bits = |v: Vec3| v.to_array().map(f32::to_bits);
                 assert_eq!(bits(st.get(0, l)), bits(s));
