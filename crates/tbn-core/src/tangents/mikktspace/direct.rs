@@ -547,26 +547,25 @@ fn simple_fan_of<const K: usize>(
     let mut out_x = [0u32; K];
     let mut in_x = [0u32; K];
     let mut gs = [0u32; K];
-    let mut tris = TriangleLanes::default();
-    // Where the block keeps no triangles (meshes without locality), none is looked up.
-    let mut all_kept = geo.keeps_any();
     for (m, &slot) in slots.iter().enumerate() {
         let g = slot / 3;
         (out_x[m], in_x[m]) = edge_ends(geo.tri_w[g as usize], (slot - 3 * g) as usize);
         gs[m] = g;
-        if all_kept {
-            match geo.kept(g as usize) {
-                Some(tri) => tris.set(m, tri),
-                None => all_kept = false,
-            }
+    }
+    // A block that keeps a window keeps every triangle its fans name (`block`), so they
+    // are all looked up (`triangle` would compute one it lacked, with the same bits);
+    // where it keeps none (meshes without locality), they are computed, all members at
+    // once in lanes (the bits of each one's `triangle`). Then the first member that is
+    // group-with-any or of another orientation than the first decides.
+    let tris = if geo.keeps_any() {
+        let mut tris = TriangleLanes::default();
+        for (m, &g) in gs.iter().enumerate() {
+            tris.set(m, geo.triangle(g as usize));
         }
-    }
-    // The triangles not kept are computed, all members at once in lanes (the bits of
-    // each one's `triangle`); then the first member that is group-with-any or of another
-    // orientation than the first decides.
-    if !all_kept {
-        tris = geo.computed_lanes(&gs);
-    }
+        tris
+    } else {
+        geo.computed_lanes(&gs)
+    };
     let orientation = tris.orientation_preserving[0];
     let (mut any, mut other) = (0u32, 0u32);
     for m in 0..K {

@@ -46,7 +46,7 @@ impl Geometry<'_> {
     }
 
     /// The UVs the triangles not kept are computed from: none where every triangle is
-    /// stored (so [`Geometry::kept`] holds them all and nothing is computed).
+    /// stored (so [`Geometry::triangle`] finds them all and computes none).
     #[inline(always)]
     fn uvs(&self) -> UvReader<'_> {
         match self.tris {
@@ -68,15 +68,6 @@ impl Geometry<'_> {
         match self.tris {
             Tris::Stored(_) => true,
             Tris::Window { tris, .. } => !tris.is_empty(),
-        }
-    }
-
-    /// Good triangle `g`'s step-2 data where it is kept (stored, or in the window).
-    #[inline(always)]
-    pub(super) fn kept(&self, g: usize) -> Option<Triangle> {
-        match self.tris {
-            Tris::Stored(tris) => Some(tris[g]),
-            Tris::Window { first, tris, .. } => tris.get(g.wrapping_sub(first)).copied(),
         }
     }
 
