@@ -665,8 +665,8 @@ fn simple_fan_of<const K: usize>(
     };
     let st = st_terms(n, &st.v[0], &st.v[1]);
     let (fs, ft) = (st.get(0, 0), st.get(1, 0));
-    // Each member's cosine, where it passes the test; then all the corner angles at once
-    // in lanes (`corner_angle`'s operations).
+    // Each member's cosine; then, where every member passes the test, all the corner
+    // angles at once in lanes (`corner_angle`'s operations).
     let mut cos = [0.0f32; LANES];
     for m in 0..K {
         let incoming = if pred[m] == NONE { K } else { pred[m] as usize };
