@@ -35,7 +35,7 @@ use super::evaluate::{
 use super::group_with_any;
 use super::groups::{self, FanScratch, GroupWithAny};
 use super::weld;
-use super::{NONE, Triangle, edge_ends, normalize_or_keep, project};
+use super::{NONE, Triangle, edge_ends, normalize_or_keep, project, running_sum};
 
 /// Vertices per block of the parallel fan pass.
 const BLOCK: usize = 4096;
@@ -327,13 +327,7 @@ fn buckets(
             start[v as usize + 2] += 1;
         }
     }
-    // The running sum kept in a register (adding each count to the entry stored just
-    // before waits for that store: a serial chain through memory).
-    let mut sum = 0;
-    for s in &mut start[2..] {
-        sum += *s;
-        *s = sum;
-    }
+    running_sum(&mut start[2..]);
     let mut corner_of = vec![0u32; 3 * (tri_w.len() - degenerate.len())];
     // The healthy triangles between one degenerate triangle and the next, each stretch
     // in one loop with no test per triangle.

@@ -78,6 +78,18 @@ pub(super) fn edge_ends(w: [u32; 3], i: usize) -> (u32, u32) {
     (w[NEXT_CORNER[i]], w[PREV_CORNER[i]])
 }
 
+/// Each count replaced by the sum of the counts up to and including it (the bucket ends
+/// of a counting sort). The running sum is kept in a register: adding each count to the
+/// entry stored just before waits for that store, a serial chain through memory.
+#[inline]
+pub(super) fn running_sum(counts: &mut [u32]) {
+    let mut sum = 0;
+    for c in counts {
+        sum += *c;
+        *c = sum;
+    }
+}
+
 /// The reference's `NotZero`: |x| > FLT_MIN.
 #[inline]
 pub(super) fn not_zero(x: f32) -> bool {
@@ -264,9 +276,7 @@ fn corner_buckets(tri_w: &[[u32; 3]], vertex_count: usize) -> (Vec<u32>, Vec<u32
             start[v as usize + 1] += 1;
         }
     }
-    for v in 0..vertex_count {
-        start[v + 1] += start[v];
-    }
+    running_sum(&mut start);
     let mut fill = start.clone();
     let mut corner_of = vec![0u32; 3 * tri_w.len()];
     for (g, w) in tri_w.iter().enumerate() {
@@ -438,7 +448,7 @@ mod tests {
     use glam::{Vec2, Vec3};
 
     use super::super::Prepared;
-    use super::{edge_ends, groups, solve_with};
+    use super::{edge_ends, groups, running_sum, solve_with};
     use crate::mesh::{MeshView, NEXT_CORNER, PREV_CORNER, UvConvention};
     use crate::tangents::TangentMethod;
 
@@ -484,6 +494,20 @@ mod tests {
     /// The corner rotation, by hand: in the triangle (10, 20, 30), corner 0's edges run
     /// 10 → 20 and 30 → 10, corner 1's 20 → 30 and 10 → 20, corner 2's 30 → 10 and
     /// 20 → 30; and NEXT_CORNER and PREV_CORNER undo each other.
+    /// Hand-worked: each entry becomes the sum up to and including it; empty and zero
+    /// counts stay as they are.
+    #[test]
+    fn running_sum_adds_up_to_each_entry() {
+        let mut counts = [3, 0, 2, 5, 0];
+        running_sum(&mut counts);
+        assert_eq!(counts, [3, 3, 5, 10, 10]);
+        let mut none: [u32; 0] = [];
+        running_sum(&mut none);
+        let mut zeros = [0u32; 3];
+        running_sum(&mut zeros);
+        assert_eq!(zeros, [0; 3]);
+    }
+
     #[test]
     fn edge_ends_follow_the_winding() {
         let w = [10, 20, 30];

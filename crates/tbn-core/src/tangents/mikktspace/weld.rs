@@ -2,7 +2,7 @@
 
 use glam::Vec3;
 
-use super::NONE;
+use super::{NONE, running_sum};
 use crate::tangents::UvReader;
 use crate::tangents::cpu::{Cpu, for_cpu};
 
@@ -108,11 +108,7 @@ fn partition(keys: &Keys<'_>, cpu: Cpu) -> Partitions {
     for &h in &full {
         start[part_of(h) + 2] += 1;
     }
-    let mut sum = 0;
-    for s in &mut start[2..] {
-        sum += *s;
-        *s = sum;
-    }
+    running_sum(&mut start[2..]);
     let mut entries = vec![(0u32, 0u32); n];
     for (v, &h) in full.iter().enumerate() {
         let at = &mut start[part_of(h) + 1];
