@@ -310,9 +310,10 @@ pub fn median(values: &[f64]) -> f64 {
 /// every variant in turn, so that a few seconds of contention on the host (a shared VM's
 /// neighbours) fall on every variant alike instead of on one row, and the ratios the
 /// targets are stated in compare calls made side by side (the report pairs them round by
-/// round). Round `r` starts at variant `r mod n` and goes round the list, so that no
-/// variant always follows the same one (a row after the C reference, say, would always
-/// start with the caches it left). First, each variant's warm-up call measures its peak
+/// round). Each round takes the variants in its own order ([`round_order`]), so that no
+/// variant always follows the same one: the call before leaves a call its caches and its
+/// allocator's heap (meshopt-compatible on ToyCar faulted 182 pages a call after the C
+/// reference, 2 587 after lengyel-angle). First, each variant's warm-up call measures its peak
 /// memory and gives the output `inspect` is called with. Returns each variant's timing,
 /// in the order of `variants`.
 pub fn measure_interleaved(
@@ -334,8 +335,7 @@ pub fn measure_interleaved(
     let mut times = vec![Vec::with_capacity(runs); variants.len()];
     let mut faults: Vec<Faults> = variants.iter().map(|_| Faults::default()).collect();
     for round in 0..runs {
-        let n = variants.len();
-        for k in (0..n).map(|i| (round + i) % n) {
+        for k in round_order(round, variants.len()) {
             let (v, pool) = (variants[k], &pools[k]);
             if v.threads > 1 {
                 warm_up(pool);
@@ -366,6 +366,28 @@ pub fn measure_interleaved(
         .collect())
 }
 
+/// The order round `round` of [`measure_interleaved`] takes `n` variants in: the rows of a
+/// Williams design, so that each variant follows every other equally often. Row `r` is
+/// `0, 1, n−1, 2, n−2, …` plus `r` (mod `n`); for even `n`, rounds `0..n` put every
+/// variant right after every other exactly once; for odd `n`, rounds `n..2n` are those
+/// rows reversed, and rounds `0..2n` put each after each other exactly twice. Then the
+/// rounds repeat. (Rotating one order instead, each round starting one variant later,
+/// leaves every variant after the same one in all rounds but one.)
+pub fn round_order(round: usize, n: usize) -> Vec<usize> {
+    let period = if n.is_multiple_of(2) { n } else { 2 * n };
+    let r = round % period.max(1);
+    let mut order: Vec<usize> = (0..n)
+        .map(|i| {
+            let w = if i % 2 == 1 { i.div_ceil(2) } else { n - i / 2 };
+            (w + r) % n
+        })
+        .collect();
+    if r >= n {
+        order.reverse();
+    }
+    order
+}
+
 #[cfg(test)]
 mod tests {
     use tbn_core::{Precision, TangentMethod};
@@ -382,6 +404,43 @@ mod tests {
         let start = std::time::Instant::now();
         assert_eq!(super::warm_up(&pool), [0, 1]);
         assert!(start.elapsed() >= super::MULTI_THREAD_WARM_UP);
+    }
+
+    /// Every round takes every variant once, and a full period of rounds puts every
+    /// variant right after every other equally often: once each in 16 rounds of 16 rows
+    /// (the bench's small meshes), twice each in 10 rounds of 5 (the 4M-triangle meshes'
+    /// rows); in the bench's 21 rounds of 16 rows, at most twice. Rotating one order
+    /// fails this: each variant followed the same one in all rounds but one.
+    #[test]
+    fn rounds_put_every_variant_after_every_other() {
+        for (rounds, n, each) in [
+            (16, 16, Some(1)),
+            (10, 5, Some(2)),
+            (21, 16, None),
+            (2, 2, Some(1)),
+            (1, 1, None),
+        ] {
+            // after[j][k]: rounds in which variant k came right after j.
+            let mut after = vec![vec![0usize; n]; n];
+            for r in 0..rounds {
+                let order = super::round_order(r, n);
+                let mut sorted = order.clone();
+                sorted.sort_unstable();
+                assert_eq!(sorted, (0..n).collect::<Vec<_>>(), "round {r}");
+                for pair in order.windows(2) {
+                    after[pair[0]][pair[1]] += 1;
+                }
+            }
+            for (j, row) in after.iter().enumerate() {
+                for (k, &c) in row.iter().enumerate() {
+                    match each {
+                        _ if j == k => assert_eq!(c, 0),
+                        Some(each) => assert_eq!(c, each, "{rounds}×{n}: {k} after {j}"),
+                        None => assert!((1..=2).contains(&c), "{rounds}×{n}: {k} after {j}: {c}"),
+                    }
+                }
+            }
+        }
     }
 
     /// Interleaved rounds time every variant, in order, and hand each variant's warm-up
