@@ -406,7 +406,7 @@ fn write_readme(results: &Results, check: bool) -> Result<()> {
 }
 
 /// `profile GENERATOR[,GENERATOR…] [MESH] [TRIANGLES] [RUNS] [THREADS]`: runs generators on
-/// one mesh (`torus`, `torus-mirrored`, `sphere`, `torus-degenerate` or `toycar`; default
+/// one mesh (`torus`, `torus-mirrored`, `sphere`, `torus-degenerate`, `torus-shuffled` or `toycar`; default
 /// the 1M-triangle torus) `RUNS` times, for `perf record` or `valgrind --tool=callgrind`,
 /// and prints each one's timing, page faults, agreement with the C MikkTSpace and a digest
 /// of its output's bits (equal digests: two builds give the same bits). One generator's
@@ -432,6 +432,7 @@ fn profile(args: &[String]) -> Result<()> {
         "torus-mirrored" => meshes::torus(tris, true),
         "sphere" => meshes::sphere(tris),
         "torus-degenerate" => meshes::degenerate(tris),
+        "torus-shuffled" => meshes::shuffled(tris),
         "toycar" => meshes::toycar().context("ToyCar not found (set TBN_ASSETS)")?,
         other => bail!("unknown mesh {other}"),
     };

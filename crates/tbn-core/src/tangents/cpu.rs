@@ -74,3 +74,23 @@ macro_rules! for_cpu {
     };
 }
 pub(crate) use for_cpu;
+
+/// Asks the CPU to bring the cache line of `items[i]` into its caches, ahead of a read or
+/// an add whose index is known early but whose data is needed only later: a hint, which
+/// changes no value. No bounds check: a prefetch never faults, whatever the address (an
+/// `i` past the end names memory nobody reads). A no-op off x86-64.
+#[inline(always)]
+pub(crate) fn prefetch_at<T>(items: &[T], i: usize) {
+    // `wrapping_add`: computing the address is safe for any `i`, and only the hint uses it.
+    let at = items.as_ptr().wrapping_add(i);
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: `_mm_prefetch` (SSE, in the x86-64 baseline) reads no memory into the
+    // program and cannot fault on any address.
+    #[allow(unsafe_code)]
+    unsafe {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        _mm_prefetch::<_MM_HINT_T0>(at.cast());
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = at;
+}

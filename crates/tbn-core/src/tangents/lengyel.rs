@@ -17,10 +17,11 @@
 use glam::{DVec3, Vec3, Vec4};
 
 use super::assemble::{Fallback, Splitter, cleaned, corner_frame, fill_missing, finish};
-use super::cpu::{Cpu, for_cpu};
+use super::cpu::{Cpu, for_cpu, prefetch_at};
 use super::face_derivatives::{FaceDerivatives, FaceLanes, solve, solve_chunk};
 use super::index_hash::IndexMap;
 use super::lanes;
+use super::locality;
 use super::vector::{Real, Sums, Vector, uv};
 use super::{FaceWeighting, Precision, Prepared, TangentFrames, TangentMethod, TangentReport};
 
@@ -30,39 +31,63 @@ pub(crate) fn generate(
     precision: Precision,
 ) -> TangentFrames {
     let normals = input.normals;
+    let prefetch = locality::prefetch_pays(input.indices, input.positions.len());
     match precision {
-        Precision::F32 => generate_f32(Cpu::detected(), input, weighting),
-        Precision::F64 => run::<DVec3>(input, weighting, NoBatch, |t_sums, b_sums, tag| {
-            let mut missing = false;
-            let tangents = (0..t_sums.len())
-                .map(|v| {
-                    let slot = Slot {
-                        t: t_sums[v],
-                        b: b_sums[v],
-                    };
-                    let f = (tag[v] != 0).then(|| slot_frame(&slot, normals[v]));
-                    f.flatten().and_then(cleaned).unwrap_or_else(|| {
-                        missing = true;
-                        Vec4::NAN
+        Precision::F32 => generate_f32(Cpu::detected(), input, weighting, prefetch),
+        Precision::F64 => {
+            let per_vertex = |t_sums: Vec<DVec3>, b_sums: &[DVec3], tag: &[u8]| {
+                let mut missing = false;
+                let tangents = (0..t_sums.len())
+                    .map(|v| {
+                        let slot = Slot {
+                            t: t_sums[v],
+                            b: b_sums[v],
+                        };
+                        let f = (tag[v] != 0).then(|| slot_frame(&slot, normals[v]));
+                        f.flatten().and_then(cleaned).unwrap_or_else(|| {
+                            missing = true;
+                            Vec4::NAN
+                        })
                     })
-                })
-                .collect();
-            (tangents, missing)
-        }),
+                    .collect();
+                (tangents, missing)
+            };
+            // One copy of the pass with prefetching and one without, so that the common
+            // case runs the pass as it was, without a test per chunk.
+            if prefetch {
+                run::<DVec3, true>(input, weighting, NoBatch, per_vertex)
+            } else {
+                run::<DVec3, false>(input, weighting, NoBatch, per_vertex)
+            }
+        }
     }
 }
 
 /// The f32 method (its hot loops vectorised in lanes), inlined into each copy of
-/// [`generate_f32`].
+/// [`generate_f32`]: its pass with prefetching where `prefetch`, else the one without (one
+/// copy of each, so that the common case runs no test per chunk).
 #[inline(always)]
-fn f32_frames(input: &Prepared<'_>, weighting: FaceWeighting) -> TangentFrames {
+fn f32_frames(input: &Prepared<'_>, weighting: FaceWeighting, prefetch: bool) -> TangentFrames {
+    if prefetch {
+        f32_frames_with::<true>(input, weighting)
+    } else {
+        f32_frames_with::<false>(input, weighting)
+    }
+}
+
+/// [`f32_frames`], prefetching where `PREFETCH`.
+#[inline(always)]
+fn f32_frames_with<const PREFETCH: bool>(
+    input: &Prepared<'_>,
+    weighting: FaceWeighting,
+) -> TangentFrames {
     let normals = input.normals;
     let batch_faces = InLanes {
         input,
         weighting,
         lanes: FaceLanes::default(),
     };
-    run::<Vec3>(input, weighting, batch_faces, |t_sums, b_sums, tag| {
+    run::<Vec3, PREFETCH>(input, weighting, batch_faces, |t_sums, b_sums, tag| {
         // In place, eight vertices at a time: the bits of `slot_frame`, faster.
         let batch = |sums: &[Vec4], base: usize| {
             let n = lanes::gather(normals, base);
@@ -84,7 +109,11 @@ fn f32_frames(input: &Prepared<'_>, weighting: FaceWeighting) -> TangentFrames {
 
 for_cpu! {
     /// [`f32_frames`] as `cpu`'s copy (the same bits on every copy).
-    fn generate_f32(input: &Prepared<'_>, weighting: FaceWeighting) -> TangentFrames = f32_frames;
+    fn generate_f32(
+        input: &Prepared<'_>,
+        weighting: FaceWeighting,
+        prefetch: bool,
+    ) -> TangentFrames = f32_frames;
 }
 
 /// What [`run`] gives each full chunk of finite triangles first: `terms(first, terms,
@@ -291,9 +320,11 @@ fn add_other<V: Vector>(other: &mut IndexMap<[Slot<V>; 2]>, v: usize, zero: Slot
 /// The method, with `batch.terms(first, terms, weights, report)` given each full chunk of
 /// finite triangles first (see [`terms_in_lanes`]; where it returns false the per-face loop
 /// takes the chunk), and `per_vertex(t_sums, b_sums, tag)` turning every vertex's dense
-/// sums into its frame, cleaned, or NaN (and `true`) where there is none.
+/// sums into its frame, cleaned, or NaN (and `true`) where there is none. Where `PREFETCH`
+/// ([`locality::prefetch_pays`]), each chunk brings in the vertex data of the faces
+/// [`locality::AHEAD`] on; it changes no bit (`prefetching_changes_no_bit`).
 #[inline(always)]
-fn run<V: Vector>(
+fn run<V: Vector, const PREFETCH: bool>(
     input: &Prepared<'_>,
     weighting: FaceWeighting,
     mut batch: impl Batch<V>,
@@ -316,6 +347,19 @@ fn run<V: Vector>(
     let mut weights = [[V::S::ZERO; 3]; lanes::LANES];
     let (positions, uvs) = (&*input.positions, input.uv_reader());
     for start in (0..faces).step_by(lanes::LANES) {
+        // Where the triangles jump about vertex data that outgrows the caches, most
+        // corners' reads and adds miss them: the chunk after next has its vertices' data
+        // brought in while this one computes. (Always on, it cost the 1M torus, whose
+        // triangles follow its vertices, 6 % more time.)
+        if PREFETCH {
+            let ahead = start + locality::AHEAD;
+            locality::each_vertex(input.indices, ahead, lanes::LANES, |v| {
+                prefetch_at(positions, v);
+                uvs.prefetch(v);
+                t_sums.prefetch(v);
+                prefetch_at(&b_sums, v);
+            });
+        }
         terms.clear();
         // A full chunk of finite triangles goes to `batch` (which may decline it).
         let full = start + lanes::LANES <= faces && input.all_finite;
@@ -468,7 +512,7 @@ mod tests {
                         .collect();
                     (t, missing)
                 };
-                let scalar = run::<glam::Vec3>(input, weighting, NoBatch, per_vertex);
+                let scalar = run::<glam::Vec3, false>(input, weighting, NoBatch, per_vertex);
                 let what = format!("{weighting:?} {convention:?} seed {seed}");
                 assert_eq!(bits(&batched), bits(&scalar), "{what}");
                 assert_eq!(batched.remapped, scalar.remapped, "{what}");
@@ -478,6 +522,43 @@ mod tests {
                     "{what}: no zero-UV-area face"
                 );
             });
+        }
+    }
+
+    /// Prefetching changes no bit: on random meshes large enough to be scattered (their
+    /// triangles name random vertices of thousands), every weighting's f32 frames, split
+    /// and report are the same with it and without, on both copies. (The f64 method runs
+    /// the same generic pass.)
+    #[test]
+    fn prefetching_changes_no_bit() {
+        use super::super::lanes::testing::awkward_mesh;
+        use crate::mesh::MeshView;
+        for seed in 0..4 {
+            let (p, n, uv, idx) = awkward_mesh(seed, 3000 + 7 * seed as usize);
+            assert!(super::locality::scattered(&idx), "seed {seed}");
+            for weighting in [
+                FaceWeighting::Uniform,
+                FaceWeighting::Area,
+                FaceWeighting::Angle,
+            ] {
+                let method = TangentMethod::Lengyel(weighting);
+                let view = MeshView {
+                    positions: &p,
+                    normals: &n,
+                    uvs: &uv,
+                    indices: &idx,
+                    uv_convention: UvConvention::TopLeft,
+                };
+                let input = super::super::Prepared::new(view, method, true).expect("valid");
+                let what = format!("{weighting:?} seed {seed}");
+                for cpu in [Cpu::detected(), Cpu::baseline()] {
+                    let with = generate_f32(cpu, &input, weighting, true);
+                    let without = generate_f32(cpu, &input, weighting, false);
+                    assert_eq!(bits(&with), bits(&without), "{what}");
+                    assert_eq!(with.remapped, without.remapped, "{what}");
+                    assert_eq!(with.report, without.report, "{what}");
+                }
+            }
         }
     }
 
@@ -497,8 +578,8 @@ mod tests {
             for convention in [UvConvention::BottomLeft, UvConvention::TopLeft] {
                 let method = TangentMethod::Lengyel(weighting);
                 for_each_awkward_input(method, convention, |seed, input| {
-                    let fast = generate_f32(Cpu::detected(), input, weighting);
-                    let baseline = generate_f32(Cpu::baseline(), input, weighting);
+                    let fast = generate_f32(Cpu::detected(), input, weighting, false);
+                    let baseline = generate_f32(Cpu::baseline(), input, weighting, false);
                     let what = format!("{weighting:?} {convention:?} seed {seed}");
                     assert_eq!(bits(&fast), bits(&baseline), "{what}");
                     assert_eq!(fast.remapped, baseline.remapped, "{what}");

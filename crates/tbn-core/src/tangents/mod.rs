@@ -20,6 +20,7 @@ mod frames;
 mod index_hash;
 mod lanes;
 pub mod lengyel;
+mod locality;
 pub mod mikktspace;
 #[cfg(feature = "reference")]
 pub mod mikktspace_reference;
@@ -281,6 +282,12 @@ impl<'a> UvReader<'a> {
     /// `v·(−1) + 1` is exactly `1 − v`, the glTF top-left origin read v up
     /// (`UvConvention::TopLeft.to_v_up`, so the same bits as a converted copy); kept,
     /// `v·1 + (−0)` is exactly `v`, −0 included (`uv_reader_reads_as_to_v_up`).
+    /// Brings UV `i` into the caches ahead of a [`UvReader::get`] ([`cpu::prefetch_at`]).
+    #[inline(always)]
+    pub fn prefetch(self, i: usize) {
+        cpu::prefetch_at(self.uvs, i);
+    }
+
     #[inline(always)]
     pub fn get(self, i: usize) -> Vec2 {
         let uv = self.uvs[i];

@@ -52,6 +52,9 @@ pub(crate) trait Sums<V>: Sized {
     fn add(&mut self, v: usize, x: V);
     /// Vertex `v`'s sum.
     fn get(&self, v: usize) -> V;
+    /// Brings vertex `v`'s sum into the caches ahead of an [`Sums::add`]
+    /// ([`super::cpu::prefetch_at`]).
+    fn prefetch(&self, v: usize);
 }
 
 impl Sums<Vec3> for Vec<Vec4> {
@@ -67,6 +70,10 @@ impl Sums<Vec3> for Vec<Vec4> {
     fn get(&self, v: usize) -> Vec3 {
         self[v].truncate()
     }
+    #[inline(always)]
+    fn prefetch(&self, v: usize) {
+        super::cpu::prefetch_at(self, v);
+    }
 }
 
 impl Sums<DVec3> for Vec<DVec3> {
@@ -81,6 +88,10 @@ impl Sums<DVec3> for Vec<DVec3> {
     #[inline(always)]
     fn get(&self, v: usize) -> DVec3 {
         self[v]
+    }
+    #[inline(always)]
+    fn prefetch(&self, v: usize) {
+        super::cpu::prefetch_at(self, v);
     }
 }
 
