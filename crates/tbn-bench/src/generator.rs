@@ -312,8 +312,8 @@ pub fn median(values: &[f64]) -> f64 {
 /// targets are stated in compare calls made side by side (the report pairs them round by
 /// round). Each round takes the variants in its own order ([`round_order`]), so that no
 /// variant always follows the same one: the call before leaves a call its caches and its
-/// allocator's heap (meshopt-compatible on ToyCar faulted 182 pages a call after the C
-/// reference, 2 587 after lengyel-angle). First, each variant's warm-up call measures its peak
+/// allocator's heap (in `profile`, meshopt-compatible on ToyCar faulted 182 pages a call
+/// after the C reference, 2 587 after lengyel-angle). First, each variant's warm-up call measures its peak
 /// memory and gives the output `inspect` is called with. Returns each variant's timing,
 /// in the order of `variants`.
 pub fn measure_interleaved(

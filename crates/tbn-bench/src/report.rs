@@ -64,7 +64,7 @@ pub fn table(r: &Results) -> String {
     let _ = writeln!(s, "{BEGIN}");
     let _ = writeln!(
         s,
-        "Measured by `cargo xtask bench{}` on {} ({} cores), {}. Times are medians of ≥ {} rounds after a warm-up; each round times one call of every row of the mesh in turn, starting one row later each round{}, and speed ratios are the median of the rounds' ratios.\n",
+        "Measured by `cargo xtask bench{}` on {} ({} cores), {}. Times are medians of ≥ {} rounds after a warm-up; each round times one call of every row of the mesh in turn, in the order of a row of a Williams design, so that every row follows every other equally often{}, and speed ratios are the median of the rounds' ratios.\n",
         if r.quick { " --quick" } else { "" },
         r.machine.cpu,
         r.machine.cores,
