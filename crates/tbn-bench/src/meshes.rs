@@ -51,23 +51,12 @@ pub fn degenerate(triangles: usize) -> BenchMesh {
     }
 }
 
-/// The torus of about `triangles` triangles with its triangles in a scrambled order (a
-/// fixed permutation: each index times an odd constant, modulo a power of two, those past
-/// the end skipped): the same frames, but each triangle's vertices far from the last
-/// one's, as in meshes whose index lists do not follow their surface. For `profile`.
+/// The torus of about `triangles` triangles with its triangles in a scrambled order
+/// ([`tbn_core::analytic::scrambled_triangles`]): the same frames, but each triangle's
+/// vertices far from the last one's. For `profile`.
 pub fn shuffled(triangles: usize) -> BenchMesh {
     let mut m = torus(triangles, false);
-    let idx = &m.primitive.indices;
-    let n = idx.len() / 3;
-    let pow = n.next_power_of_two();
-    let mut out = Vec::with_capacity(idx.len());
-    for k in 0..pow {
-        let t = k.wrapping_mul(0x9e37_79b1) & (pow - 1);
-        if t < n {
-            out.extend_from_slice(&idx[3 * t..3 * t + 3]);
-        }
-    }
-    m.primitive.indices = out;
+    m.primitive.indices = tbn_core::analytic::scrambled_triangles(&m.primitive.indices);
     m.name = "torus-shuffled";
     m
 }

@@ -163,3 +163,21 @@ pub fn segments_for(triangles: usize) -> (u32, u32) {
     let nv = ((triangles as f64 / 4.0).sqrt().round() as u32).max(3);
     (2 * nv, nv)
 }
+
+/// The triangles of `indices` (three indices each) in a scrambled order: a fixed
+/// permutation, each triangle's place times an odd constant modulo a power of two (those
+/// past the end skipped), so that each triangle's vertices lie far from the last one's, as
+/// in meshes whose index lists do not follow their surface. Every triangle is kept, with
+/// its winding.
+pub fn scrambled_triangles(indices: &[u32]) -> Vec<u32> {
+    let n = indices.len() / 3;
+    let pow = n.next_power_of_two();
+    let mut out = Vec::with_capacity(3 * n);
+    for k in 0..pow {
+        let t = k.wrapping_mul(0x9e37_79b1) & (pow - 1);
+        if t < n {
+            out.extend_from_slice(&indices[3 * t..3 * t + 3]);
+        }
+    }
+    out
+}

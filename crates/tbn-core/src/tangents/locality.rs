@@ -117,18 +117,14 @@ mod tests {
         assert!(!scattered(&[0, 1, 2]));
         assert!(!scattered(&grid(100, 100)));
         assert!(!scattered(&grid(20_000, 3)));
-        // The large grid's triangles in a scrambled order (a fixed permutation: an odd
-        // multiplier modulo a power of two, the indices past the end skipped).
+        // The large grid's triangles in a scrambled order.
         let g = grid(1025, 1025);
-        let n = g.len() / 3;
-        let pow = n.next_power_of_two();
-        let mut shuffled = Vec::with_capacity(g.len());
-        for k in 0..pow {
-            let t = k.wrapping_mul(0x9e37_79b1) & (pow - 1);
-            if t < n {
-                shuffled.extend_from_slice(&g[3 * t..3 * t + 3]);
-            }
-        }
+        let shuffled = crate::analytic::scrambled_triangles(&g);
+        let mut sorted: Vec<[u32; 3]> = shuffled.as_chunks::<3>().0.to_vec();
+        let mut original: Vec<[u32; 3]> = g.as_chunks::<3>().0.to_vec();
+        sorted.sort_unstable();
+        original.sort_unstable();
+        assert_eq!(sorted, original, "the same triangles");
         assert_eq!(shuffled.len(), g.len());
         assert!(scattered(&shuffled));
         // Only past the cache: ToyCar's 77 429 vertices are within it, the scrambled
