@@ -16,7 +16,7 @@ const SAMPLES: usize = 1024;
 pub(crate) const JUMP: u32 = 256;
 
 /// Whether more than a quarter of `indices`' triangles (up to [`SAMPLES`] of them, spread
-/// evenly, each against the triangle before it) jump ([`JUMP`]). ToyCar's do (71 % of
+/// evenly, each against the triangle before it) jump ([`JUMP`]). ToyCar's do (76 % of
 /// them: its index list is not in the order of its surface); the analytic meshes'
 /// (grids, row by row) never do.
 pub(crate) fn scattered(indices: &[u32]) -> bool {
