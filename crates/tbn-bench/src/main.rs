@@ -405,19 +405,17 @@ fn write_readme(results: &Results, check: bool) -> Result<()> {
     Ok(())
 }
 
-/// `profile GENERATOR[,GENERATOR…] [MESH] [TRIANGLES] [RUNS] [THREADS]`: runs generators on
+/// `profile GENERATOR[@THREADS][,…] [MESH] [TRIANGLES] [RUNS] [THREADS]`: runs generators on
 /// one mesh (`torus`, `torus-mirrored`, `sphere`, `torus-degenerate`, `torus-shuffled` or `toycar`; default
 /// the 1M-triangle torus) `RUNS` times, for `perf record` or `valgrind --tool=callgrind`,
 /// and prints each one's timing, page faults, agreement with the C MikkTSpace and a digest
 /// of its output's bits (equal digests: two builds give the same bits). One generator's
 /// calls follow one another; several are timed in `run`'s interleaved rounds, and each
-/// after the first gets its speed ratio to the first, paired round by round.
+/// after the first gets its speed ratio to the first, paired round by round. A name may
+/// carry a thread count (`mikktspace@2`; else `THREADS`), and `bench` names every row of
+/// `run` (see [`profile_variants`]).
 fn profile(args: &[String]) -> Result<()> {
     let names = args.first().context("profile needs a generator name")?;
-    let generators = names
-        .split(',')
-        .map(|name| Generator::from_name(name).with_context(|| format!("unknown generator {name}")))
-        .collect::<Result<Vec<_>>>()?;
     let arg = |i: usize, default: usize| -> Result<usize> {
         args.get(i).map_or(Ok(default), |a| {
             a.parse().with_context(|| format!("not a number: {a}"))
@@ -436,14 +434,7 @@ fn profile(args: &[String]) -> Result<()> {
         "toycar" => meshes::toycar().context("ToyCar not found (set TBN_ASSETS)")?,
         other => bail!("unknown mesh {other}"),
     };
-    let variants: Vec<Variant> = generators
-        .iter()
-        .map(|&generator| Variant {
-            generator,
-            precision: Precision::F32,
-            threads,
-        })
-        .collect();
+    let variants = profile_variants(names, threads)?;
     let mut outputs = Vec::with_capacity(variants.len());
     let timings = match variants.as_slice() {
         [v] => {
@@ -477,11 +468,17 @@ fn profile(args: &[String]) -> Result<()> {
                 )
             });
         eprintln!(
-            "{} on {} ({tris} triangles, {threads} threads): median {:.2} ms of {runs}, {:.2} \
+            "{}{} on {} ({tris} triangles, {} threads): median {:.2} ms of {runs}, {:.2} \
              Mtri/s, peak extra {:.1} MB ({:.2}× output), {} minor page faults per call; vs C: \
              max {:.2e}°, w mismatch {:.4} %; digest {:016x}{versus_first}",
             v.generator.name(),
+            if v.precision == Precision::F64 {
+                " (f64)"
+            } else {
+                ""
+            },
             mesh.name,
+            v.threads,
             timing.median_ms,
             tris as f64 / timing.median_ms / 1e3,
             timing.peak as f64 / 1e6,
@@ -495,6 +492,45 @@ fn profile(args: &[String]) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// `profile`'s variants from its list of names, each `NAME` or `NAME@THREADS` (`threads`
+/// where no count is given), f32; `bench` stands for every row the bench times on a mesh,
+/// in the bench's order (f64 rows and the 2-thread row included), less those named before
+/// it, so that `meshopt-compatible,bench` times the bench's rounds with the ratios to
+/// meshoptimizer.
+fn profile_variants(names: &str, threads: usize) -> Result<Vec<Variant>> {
+    let mut variants: Vec<Variant> = Vec::new();
+    let same = |a: &Variant, b: &Variant| {
+        a.generator == b.generator && a.precision == b.precision && a.threads == b.threads
+    };
+    for name in names.split(',') {
+        if name == "bench" {
+            for v in generator::variants() {
+                if !variants.iter().any(|w| same(w, &v)) {
+                    variants.push(v);
+                }
+            }
+            continue;
+        }
+        let (name, count) = match name.split_once('@') {
+            Some((name, count)) => (
+                name,
+                count
+                    .parse()
+                    .with_context(|| format!("not a thread count: {count}"))?,
+            ),
+            None => (name, threads),
+        };
+        let generator =
+            Generator::from_name(name).with_context(|| format!("unknown generator {name}"))?;
+        variants.push(Variant {
+            generator,
+            precision: Precision::F32,
+            threads: count,
+        });
+    }
+    Ok(variants)
 }
 
 fn main() -> Result<()> {
@@ -530,7 +566,7 @@ fn main() -> Result<()> {
         _ => {
             eprintln!(
                 "usage: tbn-bench run [--quick] [--json PATH] [--readme] | readme [--check] \
-                 | profile GENERATOR[,GENERATOR…] [MESH] [TRIANGLES] [RUNS] [THREADS]"
+                 | profile GENERATOR[@THREADS][,…] [MESH] [TRIANGLES] [RUNS] [THREADS]"
             );
             bail!("unknown command")
         }
@@ -539,7 +575,7 @@ fn main() -> Result<()> {
 
 #[cfg(test)]
 mod tests {
-    use super::cpu_description;
+    use super::{Precision, Variant, cpu_description, generator, profile_variants};
 
     /// The first processor's fields, read by name (not by prefix: "model" is also the
     /// start of "model name"), and its vector extensions from its flags.
@@ -562,5 +598,33 @@ mod tests {
         let old = "model name\t: Old\nflags\t\t: sse2 avx avx512fake\n";
         assert_eq!(cpu_description(old), "Old, no AVX2");
         assert_eq!(cpu_description(""), "unknown");
+    }
+
+    /// `bench` expands to every row of the bench once, in its order, after the rows named
+    /// before it; `@N` sets a row's threads; a bad count or name is an error.
+    #[test]
+    fn profile_names_the_bench_rows_and_thread_counts() {
+        let all = generator::variants();
+        let got = profile_variants("meshopt-compatible,bench", 1).expect("valid names");
+        assert_eq!(got.len(), all.len());
+        assert_eq!(got[0].generator.name(), "meshopt-compatible");
+        let key = |v: &Variant| (v.generator.name(), v.precision == Precision::F64, v.threads);
+        let rest: Vec<_> = all
+            .iter()
+            .filter(|v| v.generator.name() != "meshopt-compatible")
+            .map(key)
+            .collect();
+        assert_eq!(got[1..].iter().map(key).collect::<Vec<_>>(), rest);
+        assert!(
+            all.iter()
+                .any(|v| v.threads == 2 && key(v).0 == "mikktspace")
+        );
+        let two = profile_variants("mikktspace@2,seed", 3).expect("valid names");
+        assert_eq!(
+            two.iter().map(key).collect::<Vec<_>>(),
+            [("mikktspace", false, 2), ("seed", false, 3)]
+        );
+        assert!(profile_variants("mikktspace@two", 1).is_err());
+        assert!(profile_variants("nonesuch", 1).is_err());
     }
 }
