@@ -7,8 +7,14 @@
 //! without it either); `sqrt` and division are correctly rounded in SSE2 and AVX alike,
 //! and no approximate reciprocal is used. Each user's tests compare the output bits of
 //! both copies: MikkTSpace's direct path (`cpu_paths_give_the_same_bits`), its weld test,
-//! Lengyel's f32 method (`cpu_copies_give_the_same_bits`) and every method's finiteness
-//! scan (`max_magnitude_bits_equals_a_plain_loop_on_both_copies`).
+//! Lengyel's and the seed's f32 methods (`cpu_copies_give_the_same_bits`) and every
+//! method's finiteness scan (`max_magnitude_bits_equals_a_plain_loop_on_both_copies`).
+//!
+//! **Closures are inlined where they are passed** (`#[inline(always)]` on the closure):
+//! one called out of line is compiled once, with the baseline's instructions, whichever
+//! copy calls it. Measured with callgrind on the 200K torus, giving the seed's and
+//! Lengyel's per-vertex passes their own copies took the seed from 145.1 M to 124.9 M
+//! instructions over 4 calls, lengyel-uniform from 262.0 M to 254.5 M.
 //!
 //! The lane helpers (`[f32; 8]` loops) are where it pays: each operation over 8 lanes is
 //! one AVX instruction instead of two SSE2 ones, and selects are blends.

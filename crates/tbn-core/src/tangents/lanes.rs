@@ -120,7 +120,9 @@ pub(crate) fn reject(t: &Lane3, n: &Lane3) -> Lane3 {
 /// length by more than `cleaned` keeps, and the tail of fewer than `LANES` vertices, take
 /// `scalar(v, sum)` (the same frame, by the scalar code), then `cleaned`. Vertices without
 /// a frame are NaN, for [`super::assemble::fill_missing`]; the flag says whether there is
-/// any.
+/// any. Inlined, with its closures, into each CPU's copy of a method (see
+/// `super::cpu::for_cpu`).
+#[inline(always)]
 pub(crate) fn per_vertex(
     mut sums: Vec<Vec4>,
     batch: impl Fn(&[Vec4], usize) -> (Lane3, [f32; LANES]),
@@ -180,29 +182,35 @@ pub(crate) fn acos_clamped(x: &mut [f32]) {
     }
 }
 
+/// [`acos_clamped`] of eight values, lane by lane (each lane's result depends on its own
+/// value alone, so the same value gives the same bits in any lane and either function).
 #[inline(always)]
 // Cephes' coefficients, as published.
 #[allow(clippy::excessive_precision)]
-fn acos_lanes(x: [f32; LANES]) -> [f32; LANES] {
+pub(crate) fn acos_lanes(x: [f32; LANES]) -> [f32; LANES] {
     let mut out = [0.0; LANES];
     for l in 0..LANES {
         let x = x[l].clamp(-1.0, 1.0);
         let a = x.abs();
         let big = a > 0.5;
         let z = if big { 0.5 * (1.0 - a) } else { x * x };
-        let s = if big { z.sqrt() } else { x };
+        // Every value computed in every lane and then selected, without branches: with
+        // AVX the compiler branched around a conditional square root instead, lane by
+        // lane (z ≥ 0, or NaN where x is, so the root is harmless where unused).
+        let root = z.sqrt();
+        let s = if big { root } else { x };
         let poly = (((4.216_32e-2 * z + 2.418_131_1e-2) * z + 4.547_002_6e-2) * z + 7.495_300_3e-2)
             * z
             + 1.666_675_2e-1;
         let asin = poly * z * s + s;
         let twice = 2.0 * asin;
-        out[l] = if !big {
-            std::f32::consts::FRAC_PI_2 - asin
-        } else if x > 0.0 {
+        let small = std::f32::consts::FRAC_PI_2 - asin;
+        let large = if x > 0.0 {
             twice
         } else {
             std::f32::consts::PI - twice
         };
+        out[l] = if big { large } else { small };
     }
     out
 }

@@ -87,24 +87,37 @@ fn f32_frames_with<const PREFETCH: bool>(
         weighting,
         lanes: FaceLanes::default(),
     };
-    run::<Vec3, PREFETCH>(input, weighting, batch_faces, |t_sums, b_sums, tag| {
-        // In place, eight vertices at a time: the bits of `slot_frame`, faster.
-        let batch = |sums: &[Vec4], base: usize| {
-            let n = lanes::gather(normals, base);
-            let st = lanes::gather_xyz(sums, base);
-            let sb = lanes::gather(b_sums, base);
-            let t = lanes::normalize_or_zero(&lanes::reject(&st, &n));
-            let d = lanes::dot(&lanes::cross(&n, &t), &sb);
-            (t, d.map(|d| if d < 0.0 { -1.0 } else { 1.0 }))
-        };
-        lanes::per_vertex(t_sums, batch, |v, t| {
-            let slot = Slot {
-                t: t.truncate(),
-                b: b_sums[v],
-            };
-            (tag[v] != 0).then(|| slot_frame(&slot, normals[v]))?
-        })
-    })
+    // Each closure is inlined where it is passed, so into the CPU's copy (see `for_cpu`):
+    // one called out of line would run the build's baseline instructions.
+    run::<Vec3, PREFETCH>(
+        input,
+        weighting,
+        batch_faces,
+        #[inline(always)]
+        |t_sums, b_sums, tag| {
+            lanes::per_vertex(
+                t_sums,
+                // In place, eight vertices at a time: the bits of `slot_frame`, faster.
+                #[inline(always)]
+                |sums: &[Vec4], base: usize| {
+                    let n = lanes::gather(normals, base);
+                    let st = lanes::gather_xyz(sums, base);
+                    let sb = lanes::gather(b_sums, base);
+                    let t = lanes::normalize_or_zero(&lanes::reject(&st, &n));
+                    let d = lanes::dot(&lanes::cross(&n, &t), &sb);
+                    (t, d.map(|d| if d < 0.0 { -1.0 } else { 1.0 }))
+                },
+                #[inline(always)]
+                |v, t| {
+                    let slot = Slot {
+                        t: t.truncate(),
+                        b: b_sums[v],
+                    };
+                    (tag[v] != 0).then(|| slot_frame(&slot, normals[v]))?
+                },
+            )
+        },
+    )
 }
 
 for_cpu! {
@@ -251,7 +264,7 @@ fn slot_frame<V: Vector>(slot: &Slot<V>, n: Vec3) -> Option<Vec4> {
 /// One chunk's weights (or, for angle weighting, cosines), per term and corner.
 type Weights<V> = [[<V as Vector>::S; 3]; lanes::LANES];
 
-/// The terms, weights (cosines for angle weighting) and report entries of the
+/// The terms, weights (the corner angles for angle weighting) and report entries of the
 /// [`lanes::LANES`] finite triangles from `first`, eight at a time: lane by lane the
 /// operations of [`run`]'s per-face loop in f32, in the same order and the same face order,
 /// so the same bits and the same report (see [`solve_chunk`]). Always takes the chunk.
@@ -267,7 +280,7 @@ fn terms_in_lanes(
 ) -> bool {
     solve_chunk(input, first, f);
     let area2 = f.cross_len2.map(f32::sqrt);
-    // Per corner, the weight of every lane's face (cosines for angle weighting).
+    // Per corner, the weight of every lane's face (the corner angles for angle weighting).
     let corner_weights: [[f32; lanes::LANES]; 3] = match weighting {
         FaceWeighting::Uniform => [[1.0; lanes::LANES]; 3],
         FaceWeighting::Area => [area2; 3],
@@ -276,10 +289,13 @@ fn terms_in_lanes(
             let e01 = lanes::normalize_or_zero(&f.e1);
             let e02 = lanes::normalize_or_zero(&f.e2);
             let e12 = lanes::normalize_or_zero(&lanes::sub(&f.p[2], &f.p[1]));
+            // The angles here, in lanes, rather than in `run` (as the per-face loop's
+            // are): inlined into the CPU's copy, where `acos_clamped` called out of line
+            // would run the build's baseline instructions. The same bits either way.
             [
-                lanes::dot(&e01, &e02),
-                lanes::dot(&e12, &e01).map(|d| -d),
-                lanes::dot(&e02, &e12),
+                lanes::acos_lanes(lanes::dot(&e01, &e02)),
+                lanes::acos_lanes(lanes::dot(&e12, &e01).map(|d| -d)),
+                lanes::acos_lanes(lanes::dot(&e02, &e12)),
             ]
         }
     };
@@ -363,7 +379,8 @@ fn run<V: Vector, const PREFETCH: bool>(
         terms.clear();
         // A full chunk of finite triangles goes to `batch` (which may decline it).
         let full = start + lanes::LANES <= faces && input.all_finite;
-        if !(full && batch.terms(start, &mut terms, &mut weights, &mut report)) {
+        let batched = full && batch.terms(start, &mut terms, &mut weights, &mut report);
+        if !batched {
             for f in start..faces.min(start + lanes::LANES) {
                 if !input.all_finite && !input.triangle_is_finite(f) {
                     report.non_finite_triangles.push(f as u32);
@@ -389,7 +406,8 @@ fn run<V: Vector, const PREFETCH: bool>(
                 });
             }
         }
-        if weighting == FaceWeighting::Angle {
+        // The per-face loop's cosines become angles (a batch gives angles already).
+        if weighting == FaceWeighting::Angle && !batched {
             V::S::acos_clamped_all(&mut weights.as_flattened_mut()[..3 * terms.len()]);
         }
         for (term, w) in terms.iter().zip(&weights) {

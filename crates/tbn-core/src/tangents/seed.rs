@@ -22,6 +22,7 @@
 
 use glam::{DVec3, Vec3, Vec4};
 
+use super::cpu::{Cpu, for_cpu};
 use super::face_derivatives::{FaceLanes, solve, solve_chunk};
 use super::lanes;
 use super::vector::{Sums, Vector, uv};
@@ -29,34 +30,7 @@ use super::{Precision, Prepared, TangentFrames, TangentMethod, TangentReport};
 
 pub(crate) fn generate(input: &Prepared<'_>, precision: Precision) -> TangentFrames {
     match precision {
-        Precision::F32 => {
-            // The sums are kept in the output's buffer and become the frames in place.
-            let mut face_lanes = FaceLanes::default();
-            let batch = |first, sums: &mut _, report: &mut _| {
-                accumulate_lanes(input, first, &mut face_lanes, sums, report)
-            };
-            let (sums, report) = accumulate::<Vec3>(input, batch);
-            let normals = input.normals;
-            // Steps 3–4 eight vertices at a time: the bits of `frame`, faster.
-            let batch = |sums: &[Vec4], base: usize| {
-                let n = lanes::gather(normals, base);
-                let t = lanes::normalize_or_zero(&lanes::gather_xyz(sums, base));
-                let t_prime = lanes::normalize_or_zero(&lanes::reject(&t, &n));
-                let b_prime = lanes::cross(&t_prime, &n);
-                let d = lanes::dot(&lanes::cross(&n, &t_prime), &b_prime);
-                let w = d.map(|d| if d < 0.0 { -1.0 } else { 1.0 });
-                (t_prime, w)
-            };
-            let (tangents, missing) =
-                lanes::per_vertex(sums, batch, |v, sum| frame(normals[v], sum.truncate()));
-            super::assemble::from_vertex_frames(
-                TangentMethod::Seed,
-                input,
-                tangents,
-                missing,
-                report,
-            )
-        }
+        Precision::F32 => generate_f32(Cpu::detected(), input),
         Precision::F64 => {
             let (sums, report) = accumulate::<DVec3>(input, no_batch);
             let frame_of = |v| frame(input.normals[v], sums[v]);
@@ -65,9 +39,49 @@ pub(crate) fn generate(input: &Prepared<'_>, precision: Precision) -> TangentFra
     }
 }
 
+/// The f32 method (its loops in lanes), inlined into each copy of [`generate_f32`].
+#[inline(always)]
+fn f32_frames(input: &Prepared<'_>) -> TangentFrames {
+    // The sums are kept in the output's buffer and become the frames in place. Each
+    // closure is inlined where it is passed, so into the CPU's copy (see `for_cpu`): one
+    // called out of line would run the build's baseline instructions.
+    let mut face_lanes = FaceLanes::default();
+    let (sums, report) = accumulate::<Vec3>(
+        input,
+        #[inline(always)]
+        |first, sums: &mut _, report: &mut _| {
+            accumulate_lanes(input, first, &mut face_lanes, sums, report)
+        },
+    );
+    let normals = input.normals;
+    let (tangents, missing) = lanes::per_vertex(
+        sums,
+        // Steps 3–4 eight vertices at a time: the bits of `frame`, faster.
+        #[inline(always)]
+        |sums: &[Vec4], base: usize| {
+            let n = lanes::gather(normals, base);
+            let t = lanes::normalize_or_zero(&lanes::gather_xyz(sums, base));
+            let t_prime = lanes::normalize_or_zero(&lanes::reject(&t, &n));
+            let b_prime = lanes::cross(&t_prime, &n);
+            let d = lanes::dot(&lanes::cross(&n, &t_prime), &b_prime);
+            let w = d.map(|d| if d < 0.0 { -1.0 } else { 1.0 });
+            (t_prime, w)
+        },
+        #[inline(always)]
+        |v, sum| frame(normals[v], sum.truncate()),
+    );
+    super::assemble::from_vertex_frames(TangentMethod::Seed, input, tangents, missing, report)
+}
+
+for_cpu! {
+    /// [`f32_frames`] as `cpu`'s copy (the same bits on every copy).
+    fn generate_f32(input: &Prepared<'_>) -> TangentFrames = f32_frames;
+}
+
 /// Steps 1–2 for the [`lanes::LANES`] finite triangles from `first`, in f32, eight at a
 /// time: the per-face loop of [`accumulate`] lane by lane, with the same operations, the
 /// same additions in the same order and the same report (see [`solve_chunk`]).
+#[inline(always)]
 fn accumulate_lanes(
     input: &Prepared<'_>,
     first: usize,
@@ -102,6 +116,7 @@ fn no_batch<S>(_: usize, _: &mut S, _: &mut TangentReport) -> bool {
 /// `batch(first, sums, report)` given the full chunks of finite triangles first (see
 /// [`accumulate_lanes`]; the per-face loop takes the rest, and every chunk from the first
 /// it declines).
+#[inline(always)]
 fn accumulate<V: Vector>(
     input: &Prepared<'_>,
     mut batch: impl FnMut(usize, &mut V::Sums, &mut TangentReport) -> bool,
@@ -171,7 +186,9 @@ mod tests {
     use super::super::face_derivatives::solve;
     use super::super::lanes::testing::{bits, for_each_awkward_input};
     use super::super::{Precision, TangentMethod};
-    use super::{FaceLanes, accumulate, accumulate_lanes, frame, generate, no_batch};
+    use super::{
+        Cpu, FaceLanes, accumulate, accumulate_lanes, frame, generate, generate_f32, no_batch,
+    };
     use crate::mesh::UvConvention;
 
     /// Summed eight faces at a time, the sums and the report are the per-face loop's, bit
@@ -231,5 +248,25 @@ mod tests {
                 "seed {seed}: no fallback"
             );
         });
+    }
+
+    /// The f32 method's copy compiled for this CPU (AVX2 where it has it) gives the
+    /// baseline copy's bits, split and report, in both UV conventions, on the inputs where
+    /// every kind of lane occurs.
+    #[test]
+    fn cpu_copies_give_the_same_bits() {
+        if !Cpu::detected().uses_avx2() {
+            eprintln!("notice: this CPU has no AVX2; only the baseline copy ran");
+        }
+        for convention in [UvConvention::BottomLeft, UvConvention::TopLeft] {
+            for_each_awkward_input(TangentMethod::Seed, convention, |seed, input| {
+                let fast = generate_f32(Cpu::detected(), input);
+                let baseline = generate_f32(Cpu::baseline(), input);
+                let what = format!("{convention:?} seed {seed}");
+                assert_eq!(bits(&fast), bits(&baseline), "{what}");
+                assert_eq!(fast.remapped, baseline.remapped, "{what}");
+                assert_eq!(fast.report, baseline.report, "{what}");
+            });
+        }
     }
 }
