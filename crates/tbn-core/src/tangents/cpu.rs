@@ -12,9 +12,9 @@
 //!
 //! **Closures are inlined where they are passed** (`#[inline(always)]` on the closure):
 //! one called out of line is compiled once, with the baseline's instructions, whichever
-//! copy calls it. Measured with callgrind on the 200K torus, giving the seed's and
-//! Lengyel's per-vertex passes their own copies took the seed from 145.1 M to 124.9 M
-//! instructions over 4 calls, lengyel-uniform from 262.0 M to 254.5 M.
+//! copy calls it. Measured with callgrind on the 200K torus (4 calls), inlining the
+//! seed's closures into its copies took it from 144.1 M to 124.9 M instructions, and
+//! Lengyel's per-vertex closures took lengyel-uniform from 262.0 M to 254.5 M.
 //!
 //! The lane helpers (`[f32; 8]` loops) are where it pays: each operation over 8 lanes is
 //! one AVX instruction instead of two SSE2 ones, and selects are blends.

@@ -130,9 +130,10 @@ for_cpu! {
 }
 
 /// What [`run`] gives each full chunk of finite triangles first: `terms(first, terms,
-/// weights, report)` computes the chunk's terms (as [`terms_in_lanes`]) or declines it
-/// (false), and the per-face loop takes it. A trait, not a closure, so that its method is
-/// inlined where [`run`] is (into the CPU's copy, see [`for_cpu`]).
+/// weights, report)` computes the chunk's terms and final weights (as [`terms_in_lanes`],
+/// angles for angle weighting) or declines it (false), and the per-face loop takes it. A
+/// trait, not a closure, so that its method is inlined where [`run`] is (into the CPU's
+/// copy, see [`for_cpu`]).
 trait Batch<V: Vector> {
     fn terms(
         &mut self,
@@ -261,7 +262,8 @@ fn slot_frame<V: Vector>(slot: &Slot<V>, n: Vec3) -> Option<Vec4> {
     (t.length_squared() > 0.0).then(|| Vec4::from((t, w)))
 }
 
-/// One chunk's weights (or, for angle weighting, cosines), per term and corner.
+/// One chunk's weights, per term and corner (for angle weighting, the per-face loop's
+/// cosines until [`run`] turns them into angles; a batch gives angles).
 type Weights<V> = [[<V as Vector>::S; 3]; lanes::LANES];
 
 /// The terms, weights (the corner angles for angle weighting) and report entries of the
