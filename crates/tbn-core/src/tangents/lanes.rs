@@ -1,7 +1,8 @@
 //! Passes eight vertices or eight faces at a time, component-major (`v[axis][lane]`), so
 //! that each operation runs over contiguous lanes and the compiler vectorises it: the f32
-//! Gram-Schmidt of the seed and of Lengyel's method, and their per-face solves
-//! ([`super::face_derivatives::solve_lanes`]) and Lengyel's face weights.
+//! Gram-Schmidt of the seed and of Lengyel's method, Lengyel's per-face solves
+//! ([`super::face_derivatives::solve_lanes`]) and its face weights. (The seed's faces are
+//! solved one at a time in `Vec3A`: see `seed::f32_frames`.)
 //!
 //! Every helper does, lane by lane, exactly the operations of its glam counterpart in the
 //! same order (`dot` is `(x·x + y·y) + z·z`, `normalize_or_zero` divides 1 by the length and

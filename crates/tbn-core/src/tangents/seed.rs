@@ -20,10 +20,10 @@
 //! whose UVs span no area contribute nothing and are reported; vertices with no usable
 //! contribution get [`super::basis::frame_from_normal`] and are counted as fallbacks.
 
-use glam::{DVec3, Vec3, Vec4};
+use glam::{DVec3, Vec3, Vec3A, Vec4};
 
 use super::cpu::{Cpu, for_cpu};
-use super::face_derivatives::{FaceLanes, solve, solve_chunk};
+use super::face_derivatives::solve;
 use super::lanes;
 use super::vector::{Sums, Vector, uv};
 use super::{Precision, Prepared, TangentFrames, TangentMethod, TangentReport};
@@ -32,27 +32,29 @@ pub(crate) fn generate(input: &Prepared<'_>, precision: Precision) -> TangentFra
     match precision {
         Precision::F32 => generate_f32(Cpu::detected(), input),
         Precision::F64 => {
-            let (sums, report) = accumulate::<DVec3>(input, no_batch);
+            let (sums, report) = accumulate::<DVec3>(input);
             let frame_of = |v| frame(input.normals[v], sums[v]);
             super::frames_per_vertex(TangentMethod::Seed, input, frame_of, report)
         }
     }
 }
 
-/// The f32 method (its loops in lanes), inlined into each copy of [`generate_f32`].
+/// The f32 method, inlined into each copy of [`generate_f32`]: steps 1–2 face by face in
+/// SSE registers (`Vec3A`, x, y and z in one register's lanes: the same operations as on
+/// `Vec3`, so the same bits), steps 3–4 eight vertices at a time in lanes.
+///
+/// The faces are not gathered eight at a time into lanes, as Lengyel's are: that path
+/// wrote each gathered value to the stack and read them back as wide loads, which wait
+/// for the narrow stores to retire (no store-to-load forwarding), and it was about 8 %
+/// slower on the 1M-triangle torus (30.7 against 33.4 Mtri/s in one quiet pair) although
+/// it ran 6 % fewer instructions (callgrind, 200K torus: 125.4 M against 132.9 M over
+/// 4 calls).
 #[inline(always)]
 fn f32_frames(input: &Prepared<'_>) -> TangentFrames {
     // The sums are kept in the output's buffer and become the frames in place. Each
     // closure is inlined where it is passed, so into the CPU's copy (see `for_cpu`): one
     // called out of line would run the build's baseline instructions.
-    let mut face_lanes = FaceLanes::default();
-    let (sums, report) = accumulate::<Vec3>(
-        input,
-        #[inline(always)]
-        |first, sums: &mut _, report: &mut _| {
-            accumulate_lanes(input, first, &mut face_lanes, sums, report)
-        },
-    );
+    let (sums, report) = accumulate::<Vec3A>(input);
     let normals = input.normals;
     let (tangents, missing) = lanes::per_vertex(
         sums,
@@ -78,66 +80,15 @@ for_cpu! {
     fn generate_f32(input: &Prepared<'_>) -> TangentFrames = f32_frames;
 }
 
-/// Steps 1–2 for the [`lanes::LANES`] finite triangles from `first`, in f32, eight at a
-/// time: the per-face loop of [`accumulate`] lane by lane, with the same operations, the
-/// same additions in the same order and the same report (see [`solve_chunk`]).
+/// Steps 1–2: the unweighted sum of the faces' ∂P/∂u at every vertex, face by face in
+/// `V` (`Vec3A` for f32: see [`f32_frames`]).
 #[inline(always)]
-fn accumulate_lanes(
-    input: &Prepared<'_>,
-    first: usize,
-    f: &mut FaceLanes,
-    t_sum: &mut Vec<Vec4>,
-    report: &mut TangentReport,
-) -> bool {
-    solve_chunk(input, first, f);
-    for (l, &cc) in f.cross_len2.iter().enumerate() {
-        let face = (first + l) as u32;
-        if cc == 0.0 {
-            report.degenerate_triangles.push(face);
-        }
-        if !f.solved[l] {
-            report.zero_uv_area_triangles.push(face);
-            continue;
-        }
-        let dp_du = Vec3::new(f.dp_du[0][l], f.dp_du[1][l], f.dp_du[2][l]);
-        for &v in &f.corners[l] {
-            t_sum.add(v, dp_du);
-        }
-    }
-    true
-}
-
-/// The `batch` of [`accumulate`] that declines every chunk: the per-face loop alone.
-fn no_batch<S>(_: usize, _: &mut S, _: &mut TangentReport) -> bool {
-    false
-}
-
-/// Steps 1–2: the unweighted sum of the faces' ∂P/∂u at every vertex, with
-/// `batch(first, sums, report)` given the full chunks of finite triangles first (see
-/// [`accumulate_lanes`]; the per-face loop takes the rest, and every chunk from the first
-/// it declines).
-#[inline(always)]
-fn accumulate<V: Vector>(
-    input: &Prepared<'_>,
-    mut batch: impl FnMut(usize, &mut V::Sums, &mut TangentReport) -> bool,
-) -> (V::Sums, TangentReport) {
+fn accumulate<V: Vector>(input: &Prepared<'_>) -> (V::Sums, TangentReport) {
     let n = input.positions.len();
     let mut t_sum = V::Sums::zeroed(n);
     let mut report = TangentReport::default();
     let (positions, uvs) = (&*input.positions, input.uv_reader());
-    let faces = input.indices.len() / 3;
-    // Full chunks of finite triangles go to `batch` first (which may decline them).
-    let batched = if input.all_finite {
-        let full = faces - faces % lanes::LANES;
-        let mut done = 0;
-        while done < full && batch(done, &mut t_sum, &mut report) {
-            done += lanes::LANES;
-        }
-        done
-    } else {
-        0
-    };
-    for (f, tri) in input.indices.chunks_exact(3).enumerate().skip(batched) {
+    for (f, tri) in input.indices.chunks_exact(3).enumerate() {
         if !input.all_finite && !input.triangle_is_finite(f) {
             report.non_finite_triangles.push(f as u32);
             continue;
@@ -181,36 +132,30 @@ fn frame<V: Vector>(n: Vec3, t_sum: V) -> Option<Vec4> {
 
 #[cfg(test)]
 mod tests {
-    use glam::Vec3;
+    use glam::{Vec3, Vec3A};
 
     use super::super::face_derivatives::solve;
     use super::super::lanes::testing::{bits, for_each_awkward_input};
     use super::super::{Precision, TangentMethod};
-    use super::{
-        Cpu, FaceLanes, accumulate, accumulate_lanes, frame, generate, generate_f32, no_batch,
-    };
+    use super::{Cpu, accumulate, frame, generate, generate_f32};
     use crate::mesh::UvConvention;
 
-    /// Summed eight faces at a time, the sums and the report are the per-face loop's, bit
-    /// for bit, in both UV conventions, on meshes with zero-UV-area and degenerate faces.
+    /// Summed in `Vec3A` (the f32 method's sums), the sums and the report are `Vec3`'s,
+    /// bit for bit, in both UV conventions, on meshes with zero-UV-area and degenerate
+    /// faces.
     #[test]
-    fn batched_sums_equal_the_per_face_loop() {
+    fn vec3a_sums_equal_vec3_sums() {
         for convention in [UvConvention::TopLeft, UvConvention::BottomLeft] {
             for_each_awkward_input(TangentMethod::Seed, convention, |seed, input| {
-                assert!(input.all_finite, "seed {seed}: the batches would not run");
-                let mut face_lanes = FaceLanes::default();
-                let batch = |first, sums: &mut _, report: &mut _| {
-                    accumulate_lanes(input, first, &mut face_lanes, sums, report)
-                };
-                let (batched, batched_report) = accumulate::<Vec3>(input, batch);
-                let (scalar, scalar_report) = accumulate::<Vec3>(input, no_batch);
+                let (fast, fast_report) = accumulate::<Vec3A>(input);
+                let (scalar, scalar_report) = accumulate::<Vec3>(input);
                 let bits = |s: &[glam::Vec4]| {
                     s.iter()
                         .map(|v| v.to_array().map(f32::to_bits))
                         .collect::<Vec<_>>()
                 };
-                assert_eq!(bits(&batched), bits(&scalar), "{convention:?} seed {seed}");
-                assert_eq!(batched_report, scalar_report, "{convention:?} seed {seed}");
+                assert_eq!(bits(&fast), bits(&scalar), "{convention:?} seed {seed}");
+                assert_eq!(fast_report, scalar_report, "{convention:?} seed {seed}");
                 assert!(
                     !scalar_report.zero_uv_area_triangles.is_empty()
                         && !scalar_report.degenerate_triangles.is_empty(),

@@ -3,7 +3,7 @@
 
 use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub};
 
-use glam::{DVec3, Vec2, Vec3, Vec4};
+use glam::{DVec3, Vec2, Vec3, Vec3A, Vec4};
 
 /// The scalar of a [`Vector`].
 pub(crate) trait Real:
@@ -69,6 +69,25 @@ impl Sums<Vec3> for Vec<Vec4> {
     #[inline(always)]
     fn get(&self, v: usize) -> Vec3 {
         self[v].truncate()
+    }
+    #[inline(always)]
+    fn prefetch(&self, v: usize) {
+        super::cpu::prefetch_at(self, v);
+    }
+}
+
+impl Sums<Vec3A> for Vec<Vec4> {
+    #[inline]
+    fn zeroed(n: usize) -> Self {
+        vec![Vec4::ZERO; n]
+    }
+    #[inline(always)]
+    fn add(&mut self, v: usize, x: Vec3A) {
+        self[v] += x.extend(0.0);
+    }
+    #[inline(always)]
+    fn get(&self, v: usize) -> Vec3A {
+        Vec3A::from_vec4(self[v])
     }
     #[inline(always)]
     fn prefetch(&self, v: usize) {
@@ -164,6 +183,7 @@ macro_rules! impl_vector {
     };
 }
 impl_vector!(Vec3, f32, Vec<Vec4>, |v| v, |v| v);
+impl_vector!(Vec3A, f32, Vec<Vec4>, Vec3A::from, Vec3::from);
 impl_vector!(
     DVec3,
     f64,
