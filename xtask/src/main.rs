@@ -1,7 +1,8 @@
 //! Project automation: `cargo xtask test | build | bench`.
 //!
 //! `test` is what CI runs (`.ci/run`): formatting check, clippy with `-D warnings` over
-//! every target, the whole test suite, and `cargo package` of the published crates. It
+//! every target, the documentation with `-D warnings` (private items included), the
+//! whole test suite, and `cargo package` of the published crates. It
 //! prints where the shared third-party assets were found, since the asset tests skip (with
 //! a notice) without them.
 
@@ -50,7 +51,7 @@ fn main() -> Result<()> {
             eprintln!(
                 "usage: cargo xtask <command>\n\n\
                  commands:\n  \
-                 test [ARGS]   fmt check, clippy -D warnings, cargo test --workspace [ARGS],\n                \
+                 test [ARGS]   fmt check, clippy and docs -D warnings, cargo test --workspace [ARGS],\n                \
                  and a check that the README's benchmark table matches its JSON\n  \
                  build         release build of the workspace\n  \
                  assets [--check]  write (or verify) the built-in scene's textures in assets/\n  \
@@ -78,6 +79,11 @@ fn repo_root() -> Result<PathBuf> {
 }
 
 fn cargo(root: &Path, args: &[&str]) -> Result<()> {
+    cargo_with(root, args, &[])
+}
+
+/// [`cargo`] with `env` set for this command alone.
+fn cargo_with(root: &Path, args: &[&str], env: &[(&str, &str)]) -> Result<()> {
     eprintln!("xtask: cargo {}", args.join(" "));
     let mut command = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
     TEST_ENV.with(|e| {
@@ -85,6 +91,7 @@ fn cargo(root: &Path, args: &[&str]) -> Result<()> {
             command.env(k, v);
         }
     });
+    command.envs(env.iter().copied());
     let status = command
         .args(args)
         .current_dir(root)
@@ -120,6 +127,18 @@ fn test(root: &Path, extra: &[String]) -> Result<()> {
             "-D",
             "warnings",
         ],
+    )?;
+    // Every doc link resolves, private items' included (a renamed item breaks them).
+    cargo_with(
+        root,
+        &[
+            "doc",
+            "--workspace",
+            "--no-deps",
+            "--locked",
+            "--document-private-items",
+        ],
+        &[("RUSTDOCFLAGS", "-D warnings")],
     )?;
     let mut args = vec!["test", "--workspace", "--locked", "--no-fail-fast"];
     args.extend(extra.iter().map(String::as_str));

@@ -273,7 +273,7 @@ impl Sampler {
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct TextureRef {
-    /// Index into [`Scene::images`].
+    /// Index into [`crate::Scene::images`].
     pub image: usize,
     /// The UV set it samples with (`texCoord`).
     pub tex_coord: u32,

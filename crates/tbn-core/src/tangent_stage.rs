@@ -1,4 +1,4 @@
-//! The tangent stage: for one primitive, the [policy](crate::policy)'s decision carried
+//! The tangent stage: for one primitive, the policy's ([`crate::policy`]) decision carried
 //! out, as one result that everything downstream (a renderer's upload, diagnostics, a
 //! method comparison, a picked vertex's panel) reads instead of running a method again.
 //!

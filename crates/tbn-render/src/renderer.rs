@@ -158,7 +158,7 @@ impl Renderer {
 
     /// Uploads every placed primitive of `scene`, deciding tangents with the policy (see
     /// [`UploadOptions`]). Vertices that a tangent method split are duplicated. The same as
-    /// [`crate::prepare`] followed by [`Renderer::upload_prepared`].
+    /// [`crate::prepare()`] followed by [`Renderer::upload_prepared`].
     pub fn upload(
         &mut self,
         scene: &Scene,

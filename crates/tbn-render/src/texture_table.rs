@@ -57,7 +57,7 @@ pub(crate) struct TextureTable<'a> {
     pub(crate) scene: &'a Scene,
     pub(crate) cache: &'a TextureCache,
     pub(crate) textures: Vec<Arc<TextureData>>,
-    /// What each of `textures` is (see [`PreparedScene::texture_names`]).
+    /// What each of `textures` is (see [`crate::PreparedScene`]'s `texture_names`).
     pub(crate) names: Vec<String>,
     pub(crate) positions: HashMap<(usize, TextureUse), usize>,
 }

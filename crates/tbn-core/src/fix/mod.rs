@@ -1,6 +1,6 @@
 //! Fixing a glTF file's tangents: every primitive whose material reads a tangent frame
 //! (normal, clearcoat normal or anisotropy texture) gets the TANGENT attribute the
-//! [policy](crate::policy) decides, written into the document itself; everything else in
+//! policy ([`crate::policy`]) decides, written into the document itself; everything else in
 //! the file stays as it was.
 //!
 //! The edit works on the file's JSON (`serde_json::Value`, in its key order), not on a

@@ -34,7 +34,7 @@ pub fn unit(v: Vec3) -> Option<Vec3> {
 /// The frame (T, w) for a normal: T ⟂ N, |T| = 1, and w = +1 because Duff's basis
 /// (b1, b2, n) is right-handed, so b2 = cross(n, b1) = bitangent.
 /// A zero or non-finite normal gives (1, 0, 0, +1); a tiny or huge one is normalised
-/// without underflow (see [`unit`]).
+/// without underflow (see [`unit()`]).
 pub fn frame_from_normal(normal: Vec3) -> Vec4 {
     let Some(n) = unit(normal) else {
         return Vec4::new(1.0, 0.0, 0.0, 1.0);

@@ -20,7 +20,7 @@
 //! one AVX instruction instead of two SSE2 ones, and selects are blends.
 
 /// Which copy of a hot loop runs: [`Cpu::detected`] (the best this CPU runs) or
-/// [`Cpu::baseline`] (the build's target features only). Only `detected` can choose AVX2,
+/// `Cpu::baseline` (the build's target features only). Only `detected` can choose AVX2,
 /// which is what makes [`for_cpu`]'s call of the AVX2 copy sound.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct Cpu {

@@ -1,5 +1,5 @@
 //! The texture panel: one primitive's normal map (or base colour) with pan and zoom down to
-//! single texels, the UV layout drawn over it ([`uv_overlay`](super::uv_overlay)),
+//! single texels, the UV layout drawn over it ([`super::uv_overlay`]),
 //! the decoded normal of every texel as an arrow when zoomed in, and per texel on hover:
 //! the raw value, the decoded vector, its length before normalising and its angle from +Z.
 //! Images are decoded, and their green convention guessed, on a background thread.

@@ -502,7 +502,7 @@ const SIMPLE: usize = LANES;
 /// frame is [`groups::fan`]'s for every corner, by the same operations in the same order:
 /// its triangles' step-2 data (all at once in lanes where the block does not keep them,
 /// [`Geometry::computed_lanes`]), each edge's unit vector (as `edge_units` computes it),
-/// each corner's angle ([`corner_angle`]'s operations, the arc cosines in lanes), the
+/// each corner's angle ([`super::evaluate::corner_angle`]'s operations, the arc cosines in lanes), the
 /// projected derivatives ([`st_terms`]) and their angle-weighted sum in ascending corner
 /// order. `Ok(None)` for any other fan; an error where a triangle is group-with-any.
 ///

@@ -4,7 +4,7 @@
 //! of Copenhagen, 2008 (§4), and the reference code mmikk/MikkTSpace. The steps and the
 //! floating-point operations follow the reference (`genTangSpaceDefault`, angular threshold
 //! 180°) so that results agree with it — except `acos`, which is a polynomial
-//! ([`fast_acos`]) instead of the C library's f64 acos, moving results by about 10⁻⁵° —
+//! (`fast_acos`) instead of the C library's f64 acos, moving results by about 10⁻⁵° —
 //! while the data layout does not:
 //!
 //! 1. **Weld** corners whose position, normal and UV are bit-identical (−0 = +0), with
