@@ -102,9 +102,43 @@ pub mod testing {
 mod tests {
     use super::{minor_faults, parse_minor_faults};
 
+    /// Every test of this binary holds [`super::testing::one_at_a_time`]: each `#[test]`
+    /// in the crate's sources takes it within the first lines of its body (CI saw the
+    /// seed's measured peak fall below its output when a test without it freed memory
+    /// beside the measurement).
+    #[test]
+    fn every_test_runs_one_at_a_time() {
+        let _serial = super::testing::one_at_a_time();
+        let src = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+        let mut tests = 0;
+        for entry in std::fs::read_dir(&src).expect("the crate's sources") {
+            let path = entry.expect("a source entry").path();
+            if path.extension().is_none_or(|e| e != "rs") {
+                continue;
+            }
+            let text = std::fs::read_to_string(&path).expect("readable source");
+            let lines: Vec<&str> = text.lines().collect();
+            for (i, line) in lines.iter().enumerate() {
+                if line.trim() != "#[test]" {
+                    continue;
+                }
+                tests += 1;
+                let body = &lines[i + 1..(i + 6).min(lines.len())];
+                assert!(
+                    body.iter().any(|l| l.contains("one_at_a_time()")),
+                    "{}:{}: a test without the lock",
+                    path.display(),
+                    i + 1
+                );
+            }
+        }
+        assert!(tests >= 14, "{tests} tests found");
+    }
+
     /// Field 10 is read after the last `)`, whatever the command name holds.
     #[test]
     fn minflt_is_field_ten() {
+        let _serial = super::testing::one_at_a_time();
         let line = "4242 (a b) c)) S 1 4242 4242 0 -1 4194560 1234 0 7 0 15 3 0 0 20 0 1 0";
         assert_eq!(parse_minor_faults(line), Some(1234));
         assert_eq!(parse_minor_faults("4242 (x) S 1 2"), None);

@@ -413,6 +413,7 @@ mod tests {
     /// fails this: each variant followed the same one in all rounds but one.
     #[test]
     fn rounds_put_every_variant_after_every_other() {
+        let _serial = crate::alloc::testing::one_at_a_time();
         for (rounds, n, each) in [
             (16, 16, Some(1)),
             (10, 5, Some(2)),
@@ -480,10 +481,15 @@ mod tests {
                 t.median_ms
             );
         }
-        // The seed's peak is its output (one Vec4 per vertex), counted by the allocator.
+        // The seed's peak is its output (one Vec4 per vertex), counted by the allocator,
+        // less what the harness's own thread may free beside the measurement (it winds up
+        // the test before this one while this one runs; CI once read 16 556 bytes of a
+        // 16 560-byte output), and not much more.
+        const HARNESS_SLACK: usize = 4096;
+        let output = mesh.primitive.vertex_count() * 16;
         assert!(
-            timings[0].peak >= mesh.primitive.vertex_count() * 16,
-            "{}",
+            timings[0].peak + HARNESS_SLACK >= output && timings[0].peak <= 2 * output,
+            "peak {} for a {output}-byte output",
             timings[0].peak
         );
         #[cfg(target_os = "linux")]

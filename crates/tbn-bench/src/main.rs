@@ -581,6 +581,7 @@ mod tests {
     /// start of "model name"), and its vector extensions from its flags.
     #[test]
     fn cpu_description_names_family_model_and_vector_extensions() {
+        let _serial = crate::alloc::testing::one_at_a_time();
         let zen1 = "processor\t: 0\nvendor_id\t: AuthenticAMD\ncpu family\t: 23\nmodel\t\t: 1\n\
                     model name\t: AMD EPYC\nflags\t\t: fpu sse2 avx fma avx2 bmi2\n\n\
                     processor\t: 1\ncpu family\t: 25\nmodel\t\t: 17\nmodel name\t: Other\n";
@@ -604,6 +605,7 @@ mod tests {
     /// before it; `@N` sets a row's threads; a bad count or name is an error.
     #[test]
     fn profile_names_the_bench_rows_and_thread_counts() {
+        let _serial = crate::alloc::testing::one_at_a_time();
         let all = generator::variants();
         let got = profile_variants("meshopt-compatible,bench", 1).expect("valid names");
         assert_eq!(got.len(), all.len());

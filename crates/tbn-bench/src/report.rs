@@ -537,6 +537,7 @@ mod tests {
     /// nothing where the rounds do not pair up.
     #[test]
     fn round_times_pair_as_rows_do() {
+        let _serial = crate::alloc::testing::one_at_a_time();
         let (a, b) = ([10.0, 20.0, 10.0, 10.0], [20.0, 20.0, 30.0, 15.0]);
         assert_eq!(
             super::round_ratio_with_spread(&a, &b).as_deref(),
