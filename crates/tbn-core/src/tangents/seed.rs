@@ -46,8 +46,8 @@ pub(crate) fn generate(input: &Prepared<'_>, precision: Precision) -> TangentFra
 /// The faces are not gathered eight at a time into lanes, as Lengyel's are: that path
 /// wrote each gathered value to the stack and read them back as wide loads, which wait
 /// for the narrow stores to retire (no store-to-load forwarding), and it was about 8 %
-/// slower on the 1M-triangle torus (30.7 against 33.4 Mtri/s in one quiet pair) although
-/// it ran 6 % fewer instructions (callgrind, 200K torus: 125.4 M against 132.9 M over
+/// slower on the 1M-triangle torus (30.7 and 29.1 against 33.4 and 31.7 Mtri/s in two
+/// quiet pairs) although it ran 6 % fewer instructions (callgrind, 200K torus: 125.4 M against 132.9 M over
 /// 4 calls).
 #[inline(always)]
 fn f32_frames(input: &Prepared<'_>) -> TangentFrames {

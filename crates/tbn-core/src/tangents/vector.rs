@@ -57,43 +57,32 @@ pub(crate) trait Sums<V>: Sized {
     fn prefetch(&self, v: usize);
 }
 
-impl Sums<Vec3> for Vec<Vec4> {
-    #[inline]
-    fn zeroed(n: usize) -> Self {
-        vec![Vec4::ZERO; n]
-    }
-    #[inline(always)]
-    fn add(&mut self, v: usize, x: Vec3) {
-        self[v] += x.extend(0.0);
-    }
-    #[inline(always)]
-    fn get(&self, v: usize) -> Vec3 {
-        self[v].truncate()
-    }
-    #[inline(always)]
-    fn prefetch(&self, v: usize) {
-        super::cpu::prefetch_at(self, v);
-    }
+/// [`Sums`] of an f32 vector type in a `Vec<Vec4>` (xyz the sum, w zero), read back as
+/// that type by `$get`.
+macro_rules! impl_vec4_sums {
+    ($v:ty, $get:expr) => {
+        impl Sums<$v> for Vec<Vec4> {
+            #[inline]
+            fn zeroed(n: usize) -> Self {
+                vec![Vec4::ZERO; n]
+            }
+            #[inline(always)]
+            fn add(&mut self, v: usize, x: $v) {
+                self[v] += x.extend(0.0);
+            }
+            #[inline(always)]
+            fn get(&self, v: usize) -> $v {
+                $get(self[v])
+            }
+            #[inline(always)]
+            fn prefetch(&self, v: usize) {
+                super::cpu::prefetch_at(self, v);
+            }
+        }
+    };
 }
-
-impl Sums<Vec3A> for Vec<Vec4> {
-    #[inline]
-    fn zeroed(n: usize) -> Self {
-        vec![Vec4::ZERO; n]
-    }
-    #[inline(always)]
-    fn add(&mut self, v: usize, x: Vec3A) {
-        self[v] += x.extend(0.0);
-    }
-    #[inline(always)]
-    fn get(&self, v: usize) -> Vec3A {
-        Vec3A::from_vec4(self[v])
-    }
-    #[inline(always)]
-    fn prefetch(&self, v: usize) {
-        super::cpu::prefetch_at(self, v);
-    }
-}
+impl_vec4_sums!(Vec3, Vec4::truncate);
+impl_vec4_sums!(Vec3A, Vec3A::from_vec4);
 
 impl Sums<DVec3> for Vec<DVec3> {
     #[inline]
