@@ -168,9 +168,24 @@ pub(super) fn generate(input: &Prepared<'_>, small_fan: usize, cpu: Cpu) -> Opti
     #[cfg(feature = "parallel")]
     let mut outs: Vec<BlockOut> = {
         use rayon::prelude::*;
+        use std::sync::{Mutex, PoisonError};
+        // One job per block, so that a thread that runs out of blocks takes the next one
+        // left, whichever thread's share it was in. Left to split as it likes, rayon cut
+        // ToyCar's 19 blocks into shares of about five that were never split again: in
+        // the bench's rounds, where one core of the VM often ran slower than the other,
+        // one thread then sat idle for up to 3.7 ms of a 10 ms fan pass. One scratch per
+        // thread (`map_init` would make one per job, that is per block), each locked only
+        // by its own thread.
+        let threads = rayon::current_num_threads().max(1);
+        let scratch: Vec<Mutex<Scratch>> = (0..threads).map(|_| Mutex::default()).collect();
         blocks
             .par_iter_mut()
-            .map_init(Scratch::default, run)
+            .with_max_len(1)
+            .map(|b| {
+                let own = rayon::current_thread_index().unwrap_or(0) % threads;
+                let mut s = scratch[own].lock().unwrap_or_else(PoisonError::into_inner);
+                run(&mut s, b)
+            })
             .collect()
     };
     #[cfg(not(feature = "parallel"))]
