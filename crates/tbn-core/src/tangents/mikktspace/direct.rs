@@ -491,9 +491,18 @@ fn fans(
             continue;
         }
         let n = geometry.normals[v];
-        if let Some(frame) = simple_fan(v, members, geometry).map_err(|_| i)? {
-            *own = result.own(v, k, Some(frame), n);
-            continue;
+        match simple_fan(v, members, geometry, frames).map_err(|_| i)? {
+            Some(Simple::One(frame)) => {
+                *own = result.own(v, k, Some(frame), n);
+                continue;
+            }
+            Some(Simple::PerMember) => {
+                if let Some(frame) = result.fan(v, n, members, frames.iter().map(|&f| Some(f))) {
+                    *own = frame;
+                }
+                continue;
+            }
+            None => {}
         }
         frames.clear();
         frames.resize(k, Vec4::ZERO);
@@ -519,25 +528,41 @@ const SIMPLE: usize = LANES;
 /// [`Geometry::computed_lanes`]), each edge's unit vector (as `edge_units` computes it),
 /// each corner's angle ([`super::evaluate::corner_angle`]'s operations, the arc cosines in lanes), the
 /// projected derivatives ([`st_terms`]) and their angle-weighted sum in ascending corner
-/// order. `Ok(None)` for any other fan; an error where a triangle is group-with-any.
+/// order. A fan whose edges connect its members in several open chains instead of one,
+/// but that meets the other conditions (each chain's derivatives within 60° of its lowest
+/// member's), is solved chain by chain ([`Chains`]): each corner's frame in `frames`,
+/// [`Simple::PerMember`]. `Ok(None)` for any other fan; an error where a triangle is
+/// group-with-any.
 ///
 /// One copy per fan size ([`simple_fan_of`]), so that none of its loops runs a number of
 /// times known only at run time: in meshes whose fans vary in size from one vertex to the
 /// next, each such loop's exit was a mispredicted branch.
 #[inline(always)]
-fn simple_fan(v: usize, slots: &[u32], geo: &Geometry<'_>) -> Result<Option<Vec4>, GroupWithAny> {
+fn simple_fan(
+    v: usize,
+    slots: &[u32],
+    geo: &Geometry<'_>,
+    frames: &mut Vec<Vec4>,
+) -> Result<Option<Simple>, GroupWithAny> {
     const _: () = assert!(SIMPLE == 8, "one arm per fan size up to SIMPLE");
     match slots.len() {
-        1 => simple_fan_of::<1>(v, slots, geo),
-        2 => simple_fan_of::<2>(v, slots, geo),
-        3 => simple_fan_of::<3>(v, slots, geo),
-        4 => simple_fan_of::<4>(v, slots, geo),
-        5 => simple_fan_of::<5>(v, slots, geo),
-        6 => simple_fan_of::<6>(v, slots, geo),
-        7 => simple_fan_of::<7>(v, slots, geo),
-        8 => simple_fan_of::<8>(v, slots, geo),
+        1 => simple_fan_of::<1>(v, slots, geo, frames),
+        2 => simple_fan_of::<2>(v, slots, geo, frames),
+        3 => simple_fan_of::<3>(v, slots, geo, frames),
+        4 => simple_fan_of::<4>(v, slots, geo, frames),
+        5 => simple_fan_of::<5>(v, slots, geo, frames),
+        6 => simple_fan_of::<6>(v, slots, geo, frames),
+        7 => simple_fan_of::<7>(v, slots, geo, frames),
+        8 => simple_fan_of::<8>(v, slots, geo, frames),
         _ => Ok(None),
     }
+}
+
+/// What [`simple_fan`] solved: one frame for every corner, or each corner's frame in
+/// `frames` (in the order of the fan's slots) where the fan is several groups.
+enum Simple {
+    One(Vec4),
+    PerMember,
 }
 
 /// [`simple_fan`] for a fan of exactly `K` corners (`K` ≤ [`SIMPLE`]): the same steps, each
@@ -549,7 +574,8 @@ fn simple_fan_of<const K: usize>(
     v: usize,
     slots: &[u32],
     geo: &Geometry<'_>,
-) -> Result<Option<Vec4>, GroupWithAny> {
+    frames: &mut Vec<Vec4>,
+) -> Result<Option<Simple>, GroupWithAny> {
     let Ok(slots) = <&[u32; K]>::try_from(slots) else {
         return Ok(None);
     };
@@ -649,7 +675,20 @@ fn simple_fan_of<const K: usize>(
         reached |= 1 << at;
     }
     if reached != live {
-        return Ok(None);
+        // Not one chain or cycle: several open chains (a fan that boundaries or left-out
+        // degenerate triangles cut in pieces) are solved as groups, anything else (two
+        // cycles, a cycle beside a chain) declined.
+        if closed {
+            return Ok(None);
+        }
+        let chains = Chains::<K> {
+            pred: &pred,
+            out_x: &out_x,
+            in_x: &in_x,
+        };
+        return Ok(chains
+            .solve(v, &tris.st, orientation, geo, frames)
+            .map(|()| Simple::PerMember));
     }
     // Each edge once: every member's outgoing edge, and the first member's incoming edge
     // (used only when the fan is open; computed either way, rather than branched on).
@@ -694,7 +733,142 @@ fn simple_fan_of<const K: usize>(
         acc += st.get(0, m) * angles[m];
     }
     let w = if orientation { 1.0 } else { -1.0 };
-    Ok(Some(Vec4::from((normalize_or_keep(acc), w))))
+    Ok(Some(Simple::One(Vec4::from((normalize_or_keep(acc), w)))))
+}
+
+/// [`simple_fan_of`]'s fans whose `K` members (all of one orientation, their edges at the
+/// vertex manifold) form two or more open chains and no cycle: `pred[m]` is the member
+/// whose outgoing edge is `m`'s incoming edge (`NONE` at a chain's first member).
+struct Chains<'a, const K: usize> {
+    pred: &'a [u32; K],
+    out_x: &'a [u32; K],
+    in_x: &'a [u32; K],
+}
+
+/// [`Chains`] solves fans of at most this many chains (more are left to [`groups::fan`]).
+const MAX_CHAINS: usize = 4;
+
+impl<const K: usize> Chains<'_, K> {
+    /// Each chain is one group of the reference (the flood through paired edges stops at
+    /// the chain's ends), numbered here by its lowest member as [`groups::fan`] numbers
+    /// them. Where every member of each group lies within 60° of the group's lowest
+    /// member, each group is one subgroup, and its frame is [`groups::fan`]'s for each of
+    /// its corners, by the same operations in the same order: each edge's unit vector (a
+    /// chain's first member's incoming edge its own, every other incoming edge the
+    /// outgoing edge it pairs with, the same end point and so the same bits), each
+    /// corner's angle, the projected derivatives of `st` (the members' triangles) and
+    /// each group's angle-weighted sum in ascending member order. Writes every member's
+    /// frame to `frames` (in member order); `None`, writing nothing, where a member lies
+    /// in no chain (a cycle beside the chains), a group fails the 60° test, or there are
+    /// more than [`MAX_CHAINS`] chains.
+    #[inline(always)]
+    fn solve(
+        &self,
+        v: usize,
+        st: &super::evaluate::Lanes<2>,
+        orientation: bool,
+        geo: &Geometry<'_>,
+        frames: &mut Vec<Vec4>,
+    ) -> Option<()> {
+        // Each chain followed from its first member (no pred) through the members whose
+        // pred it is.
+        let mut next = [NONE; K];
+        for (m, &p) in self.pred.iter().enumerate() {
+            if p != NONE {
+                next[p as usize] = m as u32;
+            }
+        }
+        let mut chain_of = [NONE; K];
+        let mut heads = [0usize; MAX_CHAINS];
+        let mut chains = 0;
+        let mut placed = 0;
+        for h in (0..K).filter(|&m| self.pred[m] == NONE) {
+            if chains == MAX_CHAINS {
+                return None;
+            }
+            let mut at = h as u32;
+            // K steps at most: `next` is one-to-one, so a chain cannot come round.
+            for _ in 0..K {
+                if at == NONE {
+                    break;
+                }
+                chain_of[at as usize] = chains as u32;
+                placed += 1;
+                at = next[at as usize];
+            }
+            heads[chains] = h;
+            chains += 1;
+        }
+        if placed != K {
+            return None;
+        }
+        // The groups' lowest members (the reference's first), and their members as masks.
+        let mut first = [K; MAX_CHAINS];
+        let mut mask = [0u32; MAX_CHAINS];
+        for (m, &c) in chain_of.iter().enumerate() {
+            let c = c as usize;
+            first[c] = first[c].min(m);
+            mask[c] |= 1 << m;
+        }
+        // Units of every member's outgoing edge (0..K), then of each chain's first
+        // member's incoming edge (K + chain).
+        let mut xs = [0u32; SIMPLE + MAX_CHAINS];
+        xs[..K].copy_from_slice(self.out_x);
+        for (c, &h) in heads[..chains].iter().enumerate() {
+            xs[K + c] = self.in_x[h];
+        }
+        let edges = K + chains;
+        let (n, p1) = (geo.normals[v], geo.positions[v]);
+        let low = edge_units_l(n, p1, &xs[..edges.min(LANES)], geo.positions);
+        let high = if edges > LANES {
+            edge_units_l(n, p1, &xs[LANES..edges], geo.positions)
+        } else {
+            [[0.0; LANES]; 3]
+        };
+        let unit = |j: usize| {
+            let (lanes, j) = if j < LANES {
+                (&low, j)
+            } else {
+                (&high, j - LANES)
+            };
+            Vec3::new(lanes[0][j], lanes[1][j], lanes[2][j])
+        };
+        let st = st_terms(n, &st.v[0], &st.v[1]);
+        let mut cos = [0.0f32; LANES];
+        for m in 0..K {
+            let p = self.pred[m];
+            let incoming = if p == NONE {
+                K + chain_of[m] as usize
+            } else {
+                p as usize
+            };
+            cos[m] = corner_cos(unit(m), unit(incoming));
+        }
+        for c in 0..chains {
+            let f = first[c];
+            let others = mask[c] & !(1 << f);
+            if within_60_l(&st.v[0], &st.v[1], st.get(0, f), st.get(1, f)) & others != others {
+                return None;
+            }
+        }
+        let angles = acos_l(&cos);
+        let mut acc = [Vec3::ZERO; MAX_CHAINS];
+        // An index loop, as in `simple_fan_of`.
+        #[allow(clippy::needless_range_loop)]
+        for m in 0..K {
+            acc[chain_of[m] as usize] += st.get(0, m) * angles[m];
+        }
+        let w = if orientation { 1.0 } else { -1.0 };
+        let mut frame = [Vec4::ZERO; MAX_CHAINS];
+        for c in 0..chains {
+            frame[c] = Vec4::from((normalize_or_keep(acc[c]), w));
+        }
+        #[cfg(test)]
+        tests::CHAIN_FANS.with(|n| n.set(n.get() + 1));
+        frames.clear();
+        frames.extend(chain_of.iter().map(|&c| frame[c as usize]));
+        Some(())
+    }
 }
 
 #[cfg(test)]
@@ -707,6 +881,12 @@ mod tests {
     use super::super::{generate_corners, generate_corners_general, generate_general, groups};
     use crate::analytic;
     use crate::mesh::UvConvention;
+
+    thread_local! {
+        /// The fans [`super::Chains`] solved on this thread (so that a test that runs the
+        /// direct path on one thread can tell that they were solved there).
+        pub(super) static CHAIN_FANS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+    }
 
     fn analytic_mesh(m: analytic::AnalyticMesh) -> Mesh {
         let p = m.primitive;
@@ -849,8 +1029,9 @@ mod tests {
     }
 
     /// Random small fans around one vertex: open or closed, of 2 to 9 triangles, some with
-    /// a second fan on the same vertex (two cycles), a repeated edge (non-manifold) or a
-    /// reversed triangle, with UVs jittered from a sheared map until orientations mix.
+    /// a second fan on the same vertex (two cycles), a repeated edge (non-manifold), a
+    /// reversed triangle or two triangles left out (two or three chains), with UVs
+    /// jittered from a sheared map until orientations mix.
     /// Each is solved on both paths, which must agree.
     #[test]
     fn direct_path_equals_the_general_path_on_random_fans() {
@@ -900,6 +1081,13 @@ mod tests {
                 }
                 // One triangle wound the other way.
                 3 => idx.swap(1, 2),
+                // Two triangles left out, not side by side: the fan in two or three
+                // open chains (one group each).
+                4 if k >= 4 => {
+                    let gap = 2 + case / 5 % (k - 2);
+                    idx.drain(3 * gap..3 * gap + 3);
+                    idx.drain(0..3);
+                }
                 _ => {}
             }
             let normals = vec![Vec3::new(0.1, -0.2, 1.0).normalize(); p.len()];
@@ -908,6 +1096,48 @@ mod tests {
             }
         }
         assert!(ran > 2000, "the direct path ran on {ran} of 3000");
+    }
+
+    /// Fans cut into open chains, where the simple fan solves each chain as a group: a
+    /// torus with every fourth triangle left out as degenerate (most of its fans two
+    /// chains), and bent grids with triangles removed, in both UV conventions. The
+    /// general path's bits, and chain fans were solved (counted on the one thread that
+    /// ran them). (Chains that fail the 60° test, which the general fan then solves, occur
+    /// in `direct_path_equals_the_general_path_on_random_fans`: 60 of its fans.)
+    #[test]
+    fn fans_of_several_chains_are_solved_as_the_general_path_solves_them() {
+        let mut meshes = Vec::new();
+        let mut collapsed = analytic_mesh(analytic::torus(40, 20, 1.0, 0.3, false));
+        for t in (0..collapsed.3.len() / 3).step_by(4) {
+            collapsed.3[3 * t + 1] = collapsed.3[3 * t];
+        }
+        meshes.push(collapsed);
+        for (seed, gap) in [(0.0, 3), (1.7, 5), (0.4, 7), (2.9, 4)] {
+            let mut grid = patch(9, 7, seed);
+            let tris: Vec<[u32; 3]> = grid.3.chunks(3).map(|t| [t[0], t[1], t[2]]).collect();
+            grid.3 = (tris.iter().enumerate())
+                .filter(|(t, _)| t % gap != 1)
+                .flat_map(|(_, t)| *t)
+                .collect();
+            meshes.push(grid);
+        }
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .expect("pool");
+        for (i, mesh) in meshes.iter().enumerate() {
+            for convention in [UvConvention::BottomLeft, UvConvention::TopLeft] {
+                let solved = pool.install(|| {
+                    let before = CHAIN_FANS.with(|n| n.get());
+                    assert!(compare(mesh, convention), "mesh {i}: the direct path ran");
+                    CHAIN_FANS.with(|n| n.get()) - before
+                });
+                assert!(
+                    solved > 0,
+                    "mesh {i} {convention:?}: no fan solved as chains"
+                );
+            }
+        }
     }
 
     /// Clean meshes with group-with-any triangles (UVs collapsed onto one point), a few
@@ -1121,12 +1351,13 @@ mod tests {
         }
     }
 
-    /// The simple fan takes one open or closed manifold fan, and declines two fans at one
-    /// vertex (two cycles, two chains, a chain and a cycle), which `groups::fan` solves.
+    /// The simple fan takes one open or closed manifold fan as one frame and two open
+    /// chains as a frame per corner, and declines the other fans of two pieces at one
+    /// vertex (two cycles, a chain and a cycle), which `groups::fan` solves.
     #[test]
     fn simple_fan_takes_one_open_or_closed_fan_only() {
         use super::super::evaluate::{Geometry, Tris};
-        use super::simple_fan;
+        use super::{Simple, simple_fan};
         let fan = |rings: &[(u32, bool)]| {
             let (mut p, mut uv, mut idx) = (vec![Vec3::ZERO], vec![Vec2::splat(0.5)], vec![]);
             for (r, &(k, closed)) in rings.iter().enumerate() {
@@ -1166,17 +1397,26 @@ mod tests {
             let slots: Vec<u32> = (0..idx.len() as u32)
                 .filter(|&c| idx[c as usize] == 0)
                 .collect();
-            simple_fan(0, &slots, &geo).expect("no group-with-any triangle")
+            let mut frames = Vec::new();
+            let solved = simple_fan(0, &slots, &geo, &mut frames).expect("no group-with-any");
+            solved.map(|s| match s {
+                Simple::One(_) => "one",
+                Simple::PerMember => {
+                    assert_eq!(frames.len(), slots.len());
+                    "per corner"
+                }
+            })
         };
         // Every size has its own copy of the code: each is tested.
         for k in 1..=super::SIMPLE as u32 {
-            assert!(fan(&[(k, false)]).is_some(), "open, {k} corners");
+            assert_eq!(fan(&[(k, false)]), Some("one"), "open, {k} corners");
             if k >= 3 {
-                assert!(fan(&[(k, true)]).is_some(), "closed, {k} corners");
+                assert_eq!(fan(&[(k, true)]), Some("one"), "closed, {k} corners");
             }
             if k >= 2 {
                 let (a, b) = (k / 2, k - k / 2);
-                assert!(fan(&[(a, false), (b, false)]).is_none(), "two chains, {k}");
+                let two = fan(&[(a, false), (b, false)]);
+                assert_eq!(two, Some("per corner"), "two chains, {k}");
             }
             if k >= 6 {
                 let (a, b) = (3, k - 3);
