@@ -496,18 +496,15 @@ fn fans(
                 *own = result.own(v, k, Some(frame), n);
                 continue;
             }
-            Some(Simple::PerMember) => {
-                if let Some(frame) = result.fan(v, n, members, frames.iter().map(|&f| Some(f))) {
-                    *own = frame;
-                }
-                continue;
+            // Each corner's frame is in `frames`, as `groups::fan` leaves them.
+            Some(Simple::PerMember) => {}
+            None => {
+                frames.clear();
+                frames.resize(k, Vec4::ZERO);
+                let sink = Sink::PerMember(frames);
+                groups::fan(v as u32, members, sink, geometry, fan, small_fan).map_err(|_| i)?;
             }
-            None => {}
         }
-        frames.clear();
-        frames.resize(k, Vec4::ZERO);
-        let sink = Sink::PerMember(frames);
-        groups::fan(v as u32, members, sink, geometry, fan, small_fan).map_err(|_| i)?;
         if let Some(frame) = result.fan(v, n, members, frames.iter().map(|&f| Some(f))) {
             *own = frame;
         }
