@@ -37,8 +37,31 @@ use super::groups::{self, FanScratch, GroupWithAny};
 use super::weld;
 use super::{NONE, Triangle, edge_ends, normalize_or_keep, project, running_sum};
 
-/// Vertices per block of the parallel fan pass.
+/// Vertices per block of the fan pass, at most: on one thread, every block (see
+/// [`block_len`]).
 const BLOCK: usize = 4096;
+
+/// Vertices per block of the fan pass, at least, where [`block_len`] makes them smaller:
+/// on the 200K-triangle torus, blocks of 1024 vertices ran 4 % more instructions than
+/// blocks of 4096 (triangles on a block's edge are computed by both blocks' windows).
+const MIN_BLOCK: usize = 1024;
+
+/// Blocks per thread that [`block_len`] aims at.
+const BLOCKS_PER_THREAD: usize = 32;
+
+/// The vertices per block of the fan pass over `vertex_count` vertices on `threads`
+/// threads: [`BLOCK`] on one; on more, smaller where the mesh would make fewer than
+/// [`BLOCKS_PER_THREAD`] blocks a thread (down to [`MIN_BLOCK`]), so that the threads
+/// finish nearly together. The threads take the blocks one at a time, and the last
+/// blocks decide when the pass ends: on ToyCar (19 blocks of 4096 vertices on 2
+/// threads), the thread that finished first waited 0.46 to 0.94 ms of a 7.5 to 10 ms
+/// pass, against 0.18 to 0.22 ms with blocks of 1024. No bit depends on it.
+fn block_len(vertex_count: usize, threads: usize) -> usize {
+    if threads <= 1 {
+        return BLOCK;
+    }
+    (vertex_count / (BLOCKS_PER_THREAD * threads)).clamp(MIN_BLOCK, BLOCK)
+}
 
 /// What a block of fans leaves for the serial end: the corners of its vertices whose
 /// corners disagree, with their cleaned frames and whether each fell back, its fallback
@@ -151,10 +174,14 @@ pub(super) fn generate(input: &Prepared<'_>, small_fan: usize, cpu: Cpu) -> Opti
     // A NaN marks a vertex whose frame the fan pass did not write: no corner names it, or
     // its corners disagree (they are placed below).
     let mut tangents = vec![Vec4::NAN; vertex_count];
+    #[cfg(feature = "parallel")]
+    let block = block_len(vertex_count, rayon::current_num_threads());
+    #[cfg(not(feature = "parallel"))]
+    let block = block_len(vertex_count, 1);
     let mut blocks: Vec<(usize, &mut [Vec4], &mut [u32])> = Vec::new();
     let mut slots_rest = corner_of.as_mut_slice();
-    for (b, out) in tangents.chunks_mut(BLOCK).enumerate() {
-        let v0 = b * BLOCK;
+    for (b, out) in tangents.chunks_mut(block).enumerate() {
+        let v0 = b * block;
         let len = (start[v0 + out.len()] - start[v0]) as usize;
         let (slots, rest) = std::mem::take(&mut slots_rest).split_at_mut(len);
         blocks.push((v0, out, slots));
@@ -173,7 +200,8 @@ pub(super) fn generate(input: &Prepared<'_>, small_fan: usize, cpu: Cpu) -> Opti
         // left, whichever thread's share it was in. Left to split as it likes, rayon cut
         // ToyCar's 19 blocks into shares of about five that were never split again: in
         // the bench's rounds, where one core of the VM often ran slower than the other,
-        // one thread then sat idle for up to 3.7 ms of a 10 ms fan pass. One scratch per
+        // one thread then sat idle for up to 3.7 ms of a 10 ms fan pass (and the blocks
+        // are smaller where they would be few: `block_len`). One scratch per
         // thread (`map_init` would make one per job, that is per block), each locked only
         // by its own thread.
         let threads = rayon::current_num_threads().max(1);
@@ -973,7 +1001,36 @@ mod tests {
                 ran = true;
             }
         }
+        // On one thread and on eight, which cut the fan pass into blocks of different
+        // lengths where the mesh has over `MIN_BLOCK` vertices (`block_len`).
+        #[cfg(feature = "parallel")]
+        for threads in [1, 8] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .expect("thread pool");
+            let direct =
+                pool.install(|| super::generate(&input, groups::SMALL_FAN, super::Cpu::detected()));
+            if let Some(direct) = direct {
+                assert!(same(&direct, &general), "{threads} threads");
+            }
+        }
         ran
+    }
+
+    /// One thread: the largest blocks, whatever the mesh. More: 32 blocks a thread,
+    /// between 1024 and 4096 vertices each.
+    #[test]
+    fn blocks_are_smaller_where_threads_would_have_few() {
+        use super::block_len;
+        assert_eq!(block_len(500_000, 1), 4096);
+        assert_eq!(block_len(1_000, 1), 4096);
+        // 500 000 / 64 = 7812, above the largest.
+        assert_eq!(block_len(500_000, 2), 4096);
+        // ToyCar's 77 429 vertices: 77 429 / 64 = 1209.
+        assert_eq!(block_len(77_429, 2), 1209);
+        assert_eq!(block_len(77_429, 8), 1024);
+        assert_eq!(block_len(0, 2), 1024);
     }
 
     /// The direct path gives the general path's result bit for bit (frames, splits,
@@ -1271,21 +1328,24 @@ mod tests {
         }
         mesh.3 = tris.concat();
         // No block keeps a window (the condition of `block`): its corners' triangles
-        // span more triangles than it has corners.
+        // span more triangles than it has corners; at the largest blocks and at the
+        // smallest (`block_len`).
         let (tri_w, _) = mesh.3.as_chunks::<3>();
         let (start, corner_of, _) = super::buckets(tri_w, &mesh.0, mesh.0.len());
-        let blocks = mesh.0.len().div_ceil(super::BLOCK);
-        assert!(blocks > 4);
-        for b in 0..blocks {
-            let end = ((b + 1) * super::BLOCK).min(mesh.0.len());
-            let slots = &corner_of[start[b * super::BLOCK] as usize..start[end] as usize];
-            let (lo, hi) = slots
-                .iter()
-                .fold((u32::MAX, 0), |(lo, hi), &c| (lo.min(c / 3), hi.max(c / 3)));
-            assert!(
-                (hi - lo) as usize >= slots.len(),
-                "block {b} keeps a window"
-            );
+        for len in [super::BLOCK, super::MIN_BLOCK] {
+            let blocks = mesh.0.len().div_ceil(len);
+            assert!(blocks > 4);
+            for b in 0..blocks {
+                let end = ((b + 1) * len).min(mesh.0.len());
+                let slots = &corner_of[start[b * len] as usize..start[end] as usize];
+                let (lo, hi) = slots
+                    .iter()
+                    .fold((u32::MAX, 0), |(lo, hi), &c| (lo.min(c / 3), hi.max(c / 3)));
+                assert!(
+                    (hi - lo) as usize >= slots.len(),
+                    "block {b} of {len} vertices keeps a window"
+                );
+            }
         }
         for convention in [UvConvention::BottomLeft, UvConvention::TopLeft] {
             assert!(compare(&mesh, convention), "the direct path ran");
