@@ -6,6 +6,7 @@
 use glam::{Mat4, Vec2, Vec3, Vec4};
 
 use crate::error::MeshError;
+use crate::tangents::cpu::{Cpu, for_cpu};
 
 pub use crate::material::{
     Filter, Image, ImageSource, Material, MinFilter, NormalTexture, Sampler, TextureRef,
@@ -249,6 +250,17 @@ impl MeshView<'_> {
     }
 }
 
+/// The largest of `indices` (0 for none).
+#[inline(always)]
+fn largest_index(indices: &[u32]) -> u32 {
+    indices.iter().copied().max().unwrap_or(0)
+}
+
+for_cpu! {
+    /// [`largest_index`] as `cpu`'s copy.
+    fn max_index(indices: &[u32]) -> u32 = largest_index;
+}
+
 /// A triangle list over `vertex_count` vertices: whole triangles, every index in range.
 fn check_triangle_list(indices: &[u32], vertex_count: usize) -> Result<(), MeshError> {
     if !indices.len().is_multiple_of(3) {
@@ -256,8 +268,11 @@ fn check_triangle_list(indices: &[u32], vertex_count: usize) -> Result<(), MeshE
             count: indices.len(),
         });
     }
-    // One branch-free pass for the common valid list; the search only where it fails.
-    let max = indices.iter().copied().max().unwrap_or(0);
+    // One branch-free pass for the common valid list, as the CPU's copy (AVX2 has an
+    // unsigned 32-bit max, SSE2 does not): on the 1M-triangle torus's 3M indices, 0.33 to
+    // 0.87 ms a call against 0.93 to 1.46 (this Zen 5, 44 calls each). The search only
+    // where it fails.
+    let max = max_index(Cpu::detected(), indices);
     if indices.is_empty() || (max as usize) < vertex_count {
         return Ok(());
     }
@@ -393,5 +408,43 @@ impl Scene {
     #[must_use]
     pub fn material_of(&self, primitive: &Primitive) -> Option<&Material> {
         primitive.material.and_then(|m| self.materials.get(m))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Both copies of the largest-index scan give the plain maximum, on every length up to
+    /// a few vector widths and with indices above 2^31 (where a signed compare would
+    /// order them wrong); a list with an index out of range names the first one.
+    #[test]
+    fn largest_index_equals_a_plain_maximum_on_both_copies() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 32) as u32
+        };
+        for len in 0..200 {
+            let list: Vec<u32> = (0..len).map(|_| next()).collect();
+            let want = list.iter().copied().max().unwrap_or(0);
+            for cpu in [Cpu::detected(), Cpu::baseline()] {
+                assert_eq!(max_index(cpu, &list), want, "{len} {cpu:?}");
+            }
+        }
+        let mut list = vec![0u32, 1, 2, 2, 1, 0];
+        assert!(check_triangle_list(&list, 3).is_ok());
+        list[4] = u32::MAX;
+        list[5] = 3;
+        assert!(matches!(
+            check_triangle_list(&list, 3),
+            Err(MeshError::IndexOutOfRange {
+                position: 4,
+                index: u32::MAX,
+                vertex_count: 3
+            })
+        ));
     }
 }

@@ -7,8 +7,9 @@
 //! without it either); `sqrt` and division are correctly rounded in SSE2 and AVX alike,
 //! and no approximate reciprocal is used. Each user's tests compare the output bits of
 //! both copies: MikkTSpace's direct path (`cpu_paths_give_the_same_bits`), its weld test,
-//! Lengyel's and the seed's f32 methods (`cpu_copies_give_the_same_bits`) and every
-//! method's finiteness scan (`max_magnitude_bits_equals_a_plain_loop_on_both_copies`).
+//! Lengyel's and the seed's f32 methods (`cpu_copies_give_the_same_bits`), every
+//! method's finiteness scan (`max_magnitude_bits_equals_a_plain_loop_on_both_copies`) and
+//! the index list's check (`largest_index_equals_a_plain_maximum_on_both_copies`).
 //!
 //! **Closures are inlined where they are passed** (`#[inline(always)]` on the closure):
 //! one called out of line is compiled once, with the baseline's instructions, whichever

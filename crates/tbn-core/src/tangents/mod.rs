@@ -14,7 +14,7 @@
 
 mod assemble;
 pub mod basis;
-mod cpu;
+pub(crate) mod cpu;
 pub mod face_derivatives;
 mod frames;
 mod index_hash;
