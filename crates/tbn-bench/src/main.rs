@@ -3,6 +3,7 @@
 //! ```text
 //! tbn-bench run [--quick] [--json PATH] [--readme]   measure (release build!)
 //! tbn-bench readme [--check]                         README table and plot from the JSON
+//! tbn-bench targets [RESULTS.json]                   which targets a run met (fails on a miss)
 //! ```
 //!
 //! Run through `cargo xtask bench`, which builds in release mode.
@@ -15,6 +16,7 @@ mod meshes;
 mod metrics;
 mod peers;
 mod report;
+mod targets;
 
 use std::path::PathBuf;
 
@@ -552,6 +554,29 @@ fn main() -> Result<()> {
                 write_readme(&results, false)?;
             }
             eprint!("{}", report::table(&results));
+            let verdicts = targets::check(&results);
+            eprint!("\n{}", targets::table(&verdicts));
+            let missed = verdicts.iter().filter(|v| !v.holds).count();
+            eprintln!("bench: {missed} of {} targets missed", verdicts.len());
+            Ok(())
+        }
+        Some("targets") => {
+            let path = args.get(1).map_or_else(results_path, PathBuf::from);
+            let json = std::fs::read_to_string(&path)
+                .with_context(|| format!("reading {}", path.display()))?;
+            let results: Results = serde_json::from_str(&json)
+                .with_context(|| format!("{} does not match the schema", path.display()))?;
+            let verdicts = targets::check(&results);
+            eprint!("{}", targets::table(&verdicts));
+            let missed = verdicts.iter().filter(|v| !v.holds).count();
+            if missed > 0 {
+                bail!(
+                    "{missed} of {} targets missed in {}",
+                    verdicts.len(),
+                    path.display()
+                );
+            }
+            eprintln!("bench: every target holds in {}", path.display());
             Ok(())
         }
         Some("profile") => profile(&args[1..]),
@@ -566,7 +591,7 @@ fn main() -> Result<()> {
         _ => {
             eprintln!(
                 "usage: tbn-bench run [--quick] [--json PATH] [--readme] | readme [--check] \
-                 | profile GENERATOR[@THREADS][,…] [MESH] [TRIANGLES] [RUNS] [THREADS]"
+                 | targets [RESULTS.json] | profile GENERATOR[@THREADS][,…] [MESH] [TRIANGLES] [RUNS] [THREADS]"
             );
             bail!("unknown command")
         }

@@ -23,7 +23,9 @@ fn main_mesh(r: &Results) -> Option<(String, usize)> {
         .max_by_key(|(_, t)| *t)
 }
 
-fn label(row: &Row) -> String {
+/// A row's name in the tables: the method, ` f64` for double precision, ` 2t` for two
+/// threads.
+pub(crate) fn label(row: &Row) -> String {
     let mut s = row.method.name().to_owned();
     if row.precision == "f64" {
         s.push_str(" f64");
@@ -40,7 +42,8 @@ fn reference_row<'a>(r: &'a Results, mesh: &str, tris: usize) -> Option<&'a Row>
         .find(|x| x.mesh == mesh && x.triangles == tris && x.method == Generator::REFERENCE)
 }
 
-fn find<'a>(r: &'a Results, mesh: &str, tris: usize, label_: &str) -> Option<&'a Row> {
+/// The row of `mesh` at `tris` triangles whose [`label`] is `label_`.
+pub(crate) fn find<'a>(r: &'a Results, mesh: &str, tris: usize, label_: &str) -> Option<&'a Row> {
     r.results
         .iter()
         .find(|x| x.mesh == mesh && x.triangles == tris && label(x) == label_)
@@ -76,6 +79,7 @@ pub fn table(r: &Results) -> String {
         ))
     );
     main_table(r, &mut s);
+    ratios(r, &mut s);
     targets(r, &mut s);
     scaling_table(r, &mut s);
     other_meshes_table(r, &mut s);
@@ -142,24 +146,10 @@ fn main_table(r: &Results, s: &mut String) {
     }
 }
 
-/// The speed targets, as ratios from this run, on the 1M-triangle torus and ToyCar.
-fn targets(r: &Results, s: &mut String) {
-    let big = r
-        .results
-        .iter()
-        .filter(|x| x.mesh == "torus")
-        .map(|x| x.triangles)
-        .filter(|&t| t <= 1_500_000)
-        .max();
-    let toycar = r
-        .results
-        .iter()
-        .find(|x| x.mesh == "toycar")
-        .map(|x| x.triangles);
-    let meshes: Vec<(&str, usize)> = [("torus", big), ("toycar", toycar)]
-        .into_iter()
-        .filter_map(|(m, t)| t.map(|t| (m, t)))
-        .collect();
+/// The speed ratios the targets are about, with their spread, on the 1M-triangle torus
+/// and ToyCar ([`crate::targets::target_meshes`]).
+fn ratios(r: &Results, s: &mut String) {
+    let meshes = crate::targets::target_meshes(r);
     if meshes.is_empty() {
         return;
     }
@@ -197,6 +187,22 @@ fn targets(r: &Results, s: &mut String) {
         );
     }
     let _ = writeln!(s);
+}
+
+/// Every target and whether this run met it ([`crate::targets::check`]).
+fn targets(r: &Results, s: &mut String) {
+    let verdicts = crate::targets::check(r);
+    let missed = verdicts.iter().filter(|v| !v.holds).count();
+    let _ = writeln!(
+        s,
+        "**Targets** (judged on unrounded values by `tbn-bench targets`, which fails on a miss): {}.\n",
+        if missed == 0 {
+            "every target held in this run".to_owned()
+        } else {
+            format!("{missed} of {} missed in this run", verdicts.len())
+        }
+    );
+    let _ = writeln!(s, "{}", crate::targets::table(&verdicts));
 }
 
 /// How many times faster `a` ran than `b`: the median over the rounds of `b`'s ms ÷ `a`'s
@@ -259,15 +265,7 @@ fn memory(row: &Row) -> String {
 
 /// ns per triangle on the torus at every size.
 fn scaling_table(r: &Results, s: &mut String) {
-    // Scaling: ns per triangle on the torus.
-    let mut sizes: Vec<usize> = r
-        .results
-        .iter()
-        .filter(|x| x.mesh == "torus")
-        .map(|x| x.triangles)
-        .collect();
-    sizes.sort_unstable();
-    sizes.dedup();
+    let sizes = crate::targets::torus_sizes(r);
     if !sizes.is_empty() {
         let _ = writeln!(s, "**Scaling** (torus, ns per triangle):\n");
         let _ = write!(s, "| method |");
