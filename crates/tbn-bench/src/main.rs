@@ -382,6 +382,14 @@ fn results_path() -> PathBuf {
     repo_root().join("crates/tbn-bench/results.json")
 }
 
+/// A saved run, read and checked against the schema.
+fn load_results(path: &std::path::Path) -> Result<Results> {
+    let json =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    serde_json::from_str(&json)
+        .with_context(|| format!("{} does not match the schema", path.display()))
+}
+
 fn write_readme(results: &Results, check: bool) -> Result<()> {
     let root = repo_root();
     let readme_path = root.join("README.md");
@@ -556,19 +564,18 @@ fn main() -> Result<()> {
             eprint!("{}", report::table(&results));
             let verdicts = targets::check(&results);
             eprint!("\n{}", targets::table(&verdicts));
-            let missed = verdicts.iter().filter(|v| !v.holds).count();
-            eprintln!("bench: {missed} of {} targets missed", verdicts.len());
+            eprintln!(
+                "bench: {} of {} targets missed",
+                targets::missed(&verdicts),
+                verdicts.len()
+            );
             Ok(())
         }
         Some("targets") => {
             let path = args.get(1).map_or_else(results_path, PathBuf::from);
-            let json = std::fs::read_to_string(&path)
-                .with_context(|| format!("reading {}", path.display()))?;
-            let results: Results = serde_json::from_str(&json)
-                .with_context(|| format!("{} does not match the schema", path.display()))?;
-            let verdicts = targets::check(&results);
+            let verdicts = targets::check(&load_results(&path)?);
             eprint!("{}", targets::table(&verdicts));
-            let missed = verdicts.iter().filter(|v| !v.holds).count();
+            let missed = targets::missed(&verdicts);
             if missed > 0 {
                 bail!(
                     "{missed} of {} targets missed in {}",
@@ -580,14 +587,7 @@ fn main() -> Result<()> {
             Ok(())
         }
         Some("profile") => profile(&args[1..]),
-        Some("readme") => {
-            let path = results_path();
-            let json = std::fs::read_to_string(&path)
-                .with_context(|| format!("reading {}", path.display()))?;
-            let results: Results = serde_json::from_str(&json)
-                .with_context(|| format!("{} does not match the schema", path.display()))?;
-            write_readme(&results, has("--check"))
-        }
+        Some("readme") => write_readme(&load_results(&results_path())?, has("--check")),
         _ => {
             eprintln!(
                 "usage: tbn-bench run [--quick] [--json PATH] [--readme] | readme [--check] \

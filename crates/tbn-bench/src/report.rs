@@ -192,7 +192,7 @@ fn ratios(r: &Results, s: &mut String) {
 /// Every target and whether this run met it ([`crate::targets::check`]).
 fn targets(r: &Results, s: &mut String) {
     let verdicts = crate::targets::check(r);
-    let missed = verdicts.iter().filter(|v| !v.holds).count();
+    let missed = crate::targets::missed(&verdicts);
     let _ = writeln!(
         s,
         "**Targets** (judged on unrounded values by `tbn-bench targets`, which fails on a miss): {}.\n",

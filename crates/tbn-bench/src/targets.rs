@@ -8,7 +8,7 @@
 
 use std::fmt::Write;
 
-use crate::report::{find, speed_ratio};
+use crate::report::{find, label, speed_ratio};
 use crate::{Results, Row};
 
 /// Our MikkTSpace on one thread ÷ meshoptimizer's compatible mode on one thread, at least.
@@ -94,17 +94,10 @@ fn peak_over_output(row: &Row) -> Option<f64> {
         .map(|b| b as f64 / row.output_tangent_bytes.max(1) as f64)
 }
 
-/// The verdict from `value` (`None`: a row is missing) and the test it must pass.
-fn verdict(
-    target: &str,
-    scope: &str,
-    value: Option<(f64, String)>,
-    pass: impl Fn(f64) -> bool,
-) -> Verdict {
-    let (measured, holds) = match value {
-        Some((v, shown)) => (shown, pass(v)),
-        None => ("not measured".to_owned(), false),
-    };
+/// The verdict from `value`, whether the target held and what was measured (`None`: a
+/// row is missing, and the target did not hold).
+fn verdict(target: &str, scope: &str, value: Option<(bool, String)>) -> Verdict {
+    let (holds, measured) = value.unwrap_or_else(|| (false, "not measured".to_owned()));
     Verdict {
         target: target.to_owned(),
         scope: scope.to_owned(),
@@ -113,15 +106,20 @@ fn verdict(
     }
 }
 
+/// How many of `verdicts` did not hold.
+pub fn missed(verdicts: &[Verdict]) -> usize {
+    verdicts.iter().filter(|v| !v.holds).count()
+}
+
 /// Every target, in the order of the issue: per mesh, then over every mesh.
 pub fn check(r: &Results) -> Vec<Verdict> {
     let mut out = Vec::new();
     let meshes = target_meshes(r);
     if !meshes.iter().any(|(m, _)| *m == "torus") {
-        out.push(verdict("the 1M-triangle torus", "torus", None, |_| true));
+        out.push(verdict("the 1M-triangle torus", "torus", None));
     }
     if !meshes.iter().any(|(m, _)| *m == "toycar") {
-        out.push(verdict("ToyCar", "toycar", None, |_| true));
+        out.push(verdict("ToyCar", "toycar", None));
     }
     for (mesh, tris) in meshes {
         let scope = format!("{mesh} {tris}");
@@ -139,33 +137,26 @@ pub fn check(r: &Results) -> Vec<Verdict> {
                 "mikktspace ÷ meshopt-compatible, 1 thread, ≥ {MIKK_OVER_MESHOPT_COMPATIBLE}×"
             ),
             &scope,
-            ratio(mikk, get("meshopt-compatible")),
-            |v| v >= MIKK_OVER_MESHOPT_COMPATIBLE,
+            ratio(mikk, get("meshopt-compatible"))
+                .map(|(v, shown)| (v >= MIKK_OVER_MESHOPT_COMPATIBLE, shown)),
         ));
         out.push(verdict(
             &format!("mikktspace 2 threads ÷ 1 thread ≥ {TWO_THREADS_OVER_ONE}×"),
             &scope,
-            ratio(mikk2, mikk),
-            |v| v >= TWO_THREADS_OVER_ONE,
+            ratio(mikk2, mikk).map(|(v, shown)| (v >= TWO_THREADS_OVER_ONE, shown)),
         ));
         out.push(verdict(
             "mikktspace 2 threads' output bitwise equal to 1 thread's",
             &scope,
-            mikk2.and_then(|m| m.bitwise_equal_to_one_thread).map(|eq| {
-                (
-                    f64::from(u8::from(eq)),
-                    if eq { "equal" } else { "differs" }.to_owned(),
-                )
-            }),
-            |v| v == 1.0,
+            mikk2
+                .and_then(|m| m.bitwise_equal_to_one_thread)
+                .map(|eq| (eq, if eq { "equal" } else { "differs" }.to_owned())),
         ));
         // The largest multiple among the rows a memory target covers, named.
         let worst_peak = |rows: Vec<Option<&Row>>| {
             let peaks: Option<Vec<(f64, String)>> = rows
                 .into_iter()
-                .map(|row| {
-                    row.and_then(|x| peak_over_output(x).map(|p| (p, crate::report::label(x))))
-                })
+                .map(|row| row.and_then(|x| peak_over_output(x).map(|p| (p, label(x)))))
                 .collect();
             peaks?
                 .into_iter()
@@ -177,14 +168,13 @@ pub fn check(r: &Results) -> Vec<Verdict> {
                 "mikktspace peak extra memory ≤ {MIKK_PEAK_OVER_OUTPUT}× output, 1 and 2 threads"
             ),
             &scope,
-            worst_peak(vec![mikk, mikk2]),
-            |v| v <= MIKK_PEAK_OVER_OUTPUT,
+            worst_peak(vec![mikk, mikk2]).map(|(v, shown)| (v <= MIKK_PEAK_OVER_OUTPUT, shown)),
         ));
         out.push(verdict(
             &format!("seed and lengyel (f32) peak extra memory ≤ {CHEAP_PEAK_OVER_OUTPUT}× output"),
             &scope,
-            worst_peak(CHEAP.iter().map(|l| get(l)).collect()),
-            |v| v <= CHEAP_PEAK_OVER_OUTPUT,
+            worst_peak(CHEAP.iter().map(|l| get(l)).collect())
+                .map(|(v, shown)| (v <= CHEAP_PEAK_OVER_OUTPUT, shown)),
         ));
         let slowest_lengyel: Option<Vec<(f64, &str)>> = LENGYEL
             .iter()
@@ -196,12 +186,16 @@ pub fn check(r: &Results) -> Vec<Verdict> {
             slowest_lengyel.and_then(|v| {
                 v.into_iter()
                     .min_by(|a, b| a.0.total_cmp(&b.0))
-                    .map(|(v, l)| (v, format!("{v:.3}× ({l}, the slowest)")))
+                    .map(|(v, l)| {
+                        (
+                            v >= LENGYEL_OVER_MIKK,
+                            format!("{v:.3}× ({l}, the slowest)"),
+                        )
+                    })
             }),
-            |v| v >= LENGYEL_OVER_MIKK,
         ));
         let seed = get("seed");
-        // Pass is 1.0 when either half of the target holds; the value shows both.
+        // Either half of the target is enough; the value shows both.
         out.push(verdict(
             &format!("seed ≥ {SEED_MTRI_PER_S} Mtri/s, or ≤ {SEED_OVER_FLOOR}× its memory floor"),
             &scope,
@@ -210,7 +204,7 @@ pub fn check(r: &Results) -> Vec<Verdict> {
                 let holds =
                     s.mtri_per_s >= SEED_MTRI_PER_S || floor.is_some_and(|f| f <= SEED_OVER_FLOOR);
                 (
-                    f64::from(u8::from(holds)),
+                    holds,
                     format!(
                         "{:.1} Mtri/s, {}",
                         s.mtri_per_s,
@@ -218,16 +212,15 @@ pub fn check(r: &Results) -> Vec<Verdict> {
                     ),
                 )
             }),
-            |v| v == 1.0,
         ));
     }
     // Agreement with the C reference on every row of ours that has it.
-    let ours: Vec<&Row> = r
+    let vs: Option<Vec<_>> = r
         .results
         .iter()
         .filter(|x| OURS_VS_REFERENCE.contains(&x.method.name()))
+        .map(|x| x.vs_reference)
         .collect();
-    let vs: Option<Vec<_>> = ours.iter().map(|x| x.vs_reference).collect();
     out.push(verdict(
         &format!(
             "our mikktspace rows ≤ {MAX_ANGLE_TO_REFERENCE_DEG:e}° and no w mismatch against C"
@@ -241,7 +234,7 @@ pub fn check(r: &Results) -> Vec<Verdict> {
                 .fold(0.0_f64, f64::max);
             let holds = angle <= MAX_ANGLE_TO_REFERENCE_DEG && w == 0.0;
             (
-                f64::from(u8::from(holds)),
+                holds,
                 format!(
                     "max {angle:.1e}°, w mismatch {:.4} % ({} rows)",
                     100.0 * w,
@@ -249,7 +242,6 @@ pub fn check(r: &Results) -> Vec<Verdict> {
                 ),
             )
         }),
-        |v| v == 1.0,
     ));
     // Flat cost per triangle on the torus, at every size the run has.
     let sizes = torus_sizes(r);
@@ -272,11 +264,10 @@ pub fn check(r: &Results) -> Vec<Verdict> {
                     .fold(0.0, f64::max);
                 let shown: Vec<String> = ns.iter().map(|n| format!("{n:.0}")).collect();
                 (
-                    dev,
+                    dev <= FLATNESS,
                     format!("{} (±{:.1} %)", shown.join(" / "), dev * 100.0),
                 )
             }),
-            |dev| dev <= FLATNESS,
         ));
     }
     out
@@ -376,7 +367,7 @@ mod tests {
         rows
     }
 
-    fn missed(v: &[Verdict]) -> Vec<(&str, &str, &str)> {
+    fn misses(v: &[Verdict]) -> Vec<(&str, &str, &str)> {
         v.iter()
             .filter(|v| !v.holds)
             .map(|v| (v.target.as_str(), v.scope.as_str(), v.measured.as_str()))
@@ -390,7 +381,7 @@ mod tests {
     fn a_run_at_the_thresholds_meets_every_target() {
         let _serial = crate::alloc::testing::one_at_a_time();
         let v = check(&results(passing()));
-        assert_eq!(missed(&v), vec![]);
+        assert_eq!(misses(&v), vec![]);
         assert_eq!(v[16].measured, "6 / 6 / 6 / 6 (±0.0 %)");
         // 7 per mesh, the reference and the two flatness rows.
         assert_eq!(v.len(), 2 * 7 + 3);
@@ -406,7 +397,7 @@ mod tests {
         let with = |i: usize, r: Value| {
             let mut rows = passing();
             rows[i] = r;
-            missed(&check(&results(rows)))
+            misses(&check(&results(rows)))
                 .into_iter()
                 .map(|(t, s, m)| (t.to_owned(), s.to_owned(), m.to_owned()))
                 .collect::<Vec<_>>()
@@ -532,13 +523,13 @@ mod tests {
         rows.extend(other_sizes());
         let torus_only = check(&results(rows));
         assert_eq!(
-            missed(&torus_only),
+            misses(&torus_only),
             vec![("ToyCar", "toycar", "not measured")]
         );
         let mut rows = passing();
         rows.remove(8);
         let verdicts = check(&results(rows));
-        let m = missed(&verdicts);
+        let m = misses(&verdicts);
         // The 2-thread ratio, the bitwise comparison and the 2-thread peak.
         assert_eq!(m.len(), 3, "{m:?}");
         assert!(
